@@ -1,0 +1,16 @@
+"""tsb solver: vertical train–slab track–bridge dynamics (pure NumPy/SciPy, no web imports)."""
+
+from ._version import SOLVER_VERSION
+from .case import Case, Contact, Irregularity, MovingForceVehicle, Settings, SlabTrack, Span, SprungMassVehicle, \
+    TenDofVehicle, Train
+from .errors import BlowUpError, SolverError, StabilityError
+from .presets import builtin_case, hslm_case, hslm_train, paper_case, paper_train
+from .response import Response
+from .simulate import Cancelled, simulate, simulate_batch, sweep
+
+__all__ = [
+    "SOLVER_VERSION", "Case", "Contact", "Irregularity", "MovingForceVehicle", "Settings", "SlabTrack", "Span",
+    "SprungMassVehicle", "TenDofVehicle", "Train", "BlowUpError", "SolverError", "StabilityError", "Cancelled",
+    "builtin_case", "hslm_case", "hslm_train", "paper_case", "paper_train", "Response", "simulate",
+    "simulate_batch", "sweep",
+]

@@ -1,0 +1,332 @@
+"""The case definition: train, contact, track, bridges, irregularity and solver settings.
+
+One pydantic model used by the solver, the CLI, the worker and the API. SI units inside;
+a field whose name carries a unit (``speed_kmh``) is the only place another unit appears.
+Defaults the paper leaves open are documented with their source
+(``shared/reference/domain.md`` §5, cited as "domain §5.x").
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+SCHEMA_VERSION = 1
+
+PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+DampingRatio = Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class TenDofVehicle(_Model):
+    """Four-axle car of eqs (1)–(2): car body and two bogies (bounce, pitch), four wheelsets.
+
+    Suspension values are per axle box / per bogie side; eq. (2) doubles them for the two
+    sides of the vehicle.
+    """
+
+    kind: Literal["ten_dof"] = "ten_dof"
+    name: str = "car"
+    length: PositiveFloat = Field(description="car length D_c, spacing of consecutive cars [m]")
+    carbody_mass: PositiveFloat = Field(description="m_c [kg]")
+    carbody_pitch_inertia: PositiveFloat = Field(description="J_c [kg m^2]")
+    bogie_mass: PositiveFloat = Field(description="m_t [kg]")
+    bogie_pitch_inertia: PositiveFloat = Field(description="J_t [kg m^2]")
+    wheelset_mass: PositiveFloat = Field(description="m_w [kg]")
+    primary_stiffness: PositiveFloat = Field(description="k_1z per axle box [N/m]")
+    primary_damping: NonNegativeFloat = Field(description="c_1z per axle box [N s/m]")
+    secondary_stiffness: PositiveFloat = Field(description="k_2z per bogie side [N/m]")
+    secondary_damping: NonNegativeFloat = Field(description="c_2z per bogie side [N s/m]")
+    half_bogie_spacing: PositiveFloat = Field(description="L_c [m]")
+    half_wheelbase: PositiveFloat = Field(description="L_t [m]")
+    wheel_radius: PositiveFloat = Field(0.46, description="R_w [m]")
+
+    @model_validator(mode="after")
+    def _geometry_fits(self) -> "TenDofVehicle":
+        if self.half_wheelbase >= self.half_bogie_spacing:
+            raise ValueError("half_wheelbase must be smaller than half_bogie_spacing")
+        if 2 * (self.half_bogie_spacing + self.half_wheelbase) >= self.length:
+            raise ValueError("axles must lie inside the car: 2*(half_bogie_spacing + half_wheelbase) < length")
+        return self
+
+    @property
+    def axle_offsets(self) -> list[float]:
+        """Axle positions behind the car front [m], first axle first."""
+        c = self.length / 2
+        lc, lt = self.half_bogie_spacing, self.half_wheelbase
+        return [c - lc - lt, c - lc + lt, c + lc - lt, c + lc + lt]
+
+    @property
+    def static_axle_load(self) -> float:
+        """P0 = (0.25 m_c + 0.5 m_t + m_w) g [N] (eq. 2)."""
+        return (0.25 * self.carbody_mass + 0.5 * self.bogie_mass + self.wheelset_mass) * GRAVITY
+
+
+class SprungMassVehicle(_Model):
+    """One suspended mass on a spring and damper over one axle (classic VBI benchmark).
+
+    With ``unsprung_mass`` = 0 the contact point is massless and follows the running surface.
+    """
+
+    kind: Literal["sprung_mass"] = "sprung_mass"
+    name: str = "sprung mass"
+    length: PositiveFloat = Field(description="spacing to the next vehicle [m]")
+    sprung_mass: PositiveFloat = Field(description="[kg]")
+    suspension_stiffness: PositiveFloat = Field(description="[N/m]")
+    suspension_damping: NonNegativeFloat = Field(0.0, description="[N s/m]")
+    unsprung_mass: NonNegativeFloat = Field(0.0, description="[kg]; 0 = massless contact point")
+    axle_offset: NonNegativeFloat = Field(0.0, description="axle position behind the vehicle front [m]")
+    wheel_radius: PositiveFloat = 0.46
+
+    @property
+    def axle_offsets(self) -> list[float]:
+        return [self.axle_offset]
+
+    @property
+    def static_axle_load(self) -> float:
+        return (self.sprung_mass + self.unsprung_mass) * GRAVITY
+
+
+class MovingForceVehicle(_Model):
+    """Constant axle forces moving with the train (Eurocode-style design checks, HSLM)."""
+
+    kind: Literal["moving_force"] = "moving_force"
+    name: str = "axle loads"
+    length: PositiveFloat = Field(description="spacing to the next vehicle [m]")
+    axle_offsets: list[NonNegativeFloat] = Field(min_length=1, description="behind the front [m]")
+    axle_loads: list[PositiveFloat] = Field(min_length=1, description="[N] each")
+
+    @model_validator(mode="after")
+    def _same_length(self) -> "MovingForceVehicle":
+        if len(self.axle_offsets) != len(self.axle_loads):
+            raise ValueError("axle_offsets and axle_loads must have the same length")
+        if any(b < a for a, b in zip(self.axle_offsets, self.axle_offsets[1:])):
+            raise ValueError("axle_offsets must be non-decreasing")
+        return self
+
+
+Vehicle = Annotated[Union[TenDofVehicle, SprungMassVehicle, MovingForceVehicle], Field(discriminator="kind")]
+
+
+class Train(_Model):
+    name: str = "train"
+    vehicles: list[Vehicle] = Field(min_length=1)
+
+
+class Contact(_Model):
+    """Wheel–rail contact law (eq. 12 and benchmark variants)."""
+
+    model: Literal["hertz", "linear", "rigid"] = "hertz"
+    tread: Literal["worn", "conical"] = Field("worn", description="Hertz constant G formula, domain §5.2")
+    hertz_constant: PositiveFloat | None = Field(None, description="G override [m/N^(2/3)]")
+    linear_stiffness: PositiveFloat = Field(1.4e9, description="linear contact stiffness [N/m]")
+    allow_separation: bool = Field(True, description="loss of contact for hertz/linear laws")
+
+
+class SlabTrack(_Model):
+    """Rail on discrete pads on free–free slabs on a linear layer (eqs 3–9, 12).
+
+    Table 1 values where the paper gives them; the layer (slab–bridge and slab–subgrade)
+    is domain §5.1(a): 2 × 1.5e9 N/m² and 2 × 8.3e4 N s/m² per unit length, lumped at
+    support points under the fasteners.
+    """
+
+    rail_elastic_modulus: PositiveFloat = 2.1e11
+    rail_second_moment: PositiveFloat = 3.217e-5
+    rail_mass_per_length: PositiveFloat = 60.64
+    pad_stiffness: PositiveFloat = 5.0e7
+    pad_damping: NonNegativeFloat = 3.6e4
+    fastener_spacing: PositiveFloat = 0.65
+    slab_elastic_modulus: PositiveFloat = 3.65e10
+    slab_second_moment: PositiveFloat = 1.372e-3
+    slab_length: PositiveFloat = 6.5
+    slab_width: PositiveFloat = 2.5
+    slab_thickness: PositiveFloat = 0.20
+    slab_density: PositiveFloat = 2500.0
+    layer_stiffness: PositiveFloat = Field(3.0e9, description="per unit length [N/m^2], domain §5.1(a)")
+    layer_damping: NonNegativeFloat = Field(1.66e5, description="per unit length [N s/m^2], domain §5.1(a)")
+    supports_per_slab: int = Field(0, ge=0, description="layer support points per slab; 0 = one under each fastener")
+    rail_modes: int | None = Field(None, ge=1, description="None = half the fastener spans of the rail (domain §5.3)")
+    slab_modes: int = Field(6, ge=2, le=20, description="2 rigid-body + flexural modes (eqs 7–8)")
+
+    @property
+    def slab_mass_per_length(self) -> float:
+        return self.slab_density * self.slab_width * self.slab_thickness
+
+
+class Span(_Model):
+    """A simply supported span (eqs 10–11)."""
+
+    length: PositiveFloat = 32.5
+    elastic_modulus: PositiveFloat = 3.45e10
+    second_moment: PositiveFloat = 6.2
+    mass_per_length: PositiveFloat = 3.14e4
+    damping_ratio: DampingRatio = 0.03
+    modes: int = Field(10, ge=1, le=60)
+
+
+class Irregularity(_Model):
+    """Vertical track profile: none, a spectral sample (domain §1.4) or a given profile."""
+
+    kind: Literal["none", "spectrum", "profile"] = "none"
+    spectrum: str = "german_low"
+    wavelength_min: PositiveFloat = 1.0
+    wavelength_max: PositiveFloat = 120.0
+    seed: int = 0
+    n_components: int = Field(2000, ge=10, le=20000)
+    x: list[float] | None = Field(None, description="profile abscissa along the track [m]")
+    z: list[float] | None = Field(None, description="profile [m], positive = dip (downward, as Z)")
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "Irregularity":
+        if self.wavelength_min >= self.wavelength_max:
+            raise ValueError("wavelength_min must be smaller than wavelength_max")
+        if self.kind == "spectrum":
+            from .irregularity import SPECTRA
+
+            if self.spectrum not in SPECTRA:
+                raise ValueError(f"spectrum must be one of {sorted(SPECTRA)}")
+        if self.kind == "profile" and (self.x is None or self.z is None or len(self.x) != len(self.z) or len(self.x) < 2):
+            raise ValueError("a profile needs x and z of the same length (at least 2 points)")
+        return self
+
+
+class Settings(_Model):
+    """Integration and layout settings (eqs 14–16; domain §5.3–5.4)."""
+
+    dt: PositiveFloat = Field(1e-4, description="time step [s] (paper §2.6)")
+    psi: float = Field(0.5, ge=0, le=1, description="Zhai ψ")
+    phi: float = Field(0.5, ge=0, le=1, description="Zhai φ")
+    approach_length: NonNegativeFloat = Field(30.0, description="track before the first span [m] (TTB-2D default, domain §5.3)")
+    exit_length: NonNegativeFloat = Field(30.0, description="track after the last span [m] (TTB-2D default, domain §5.3)")
+    rail_end_margin: NonNegativeFloat = Field(20.0, description="rail beyond the outermost axle at start/end [m]")
+    output_decimation: int = Field(10, ge=1, description="record every n-th step")
+    deck_filter_hz: PositiveFloat = Field(30.0, description="EN 1990 A2 deck acceleration band (domain §4.2)")
+    ballastless: bool = Field(True, description="deck limit 5.0 (ballastless) or 3.5 m/s^2 (ballasted)")
+    blowup_displacement: PositiveFloat = Field(0.5, description="|displacement| above this is a blow-up [m]")
+
+
+class Case(_Model):
+    """A complete train–slab track–bridge case."""
+
+    schema_version: Literal[1] = SCHEMA_VERSION
+    name: str = "case"
+    train: Train
+    contact: Contact = Contact()
+    track: SlabTrack | None = Field(SlabTrack(), description="null or 'none' = axles act directly on the spans")
+    bridges: list[Span] = Field(min_length=1, max_length=200)
+    irregularity: Irregularity = Irregularity()
+    settings: Settings = Settings()
+
+    @field_validator("track", mode="before")
+    @classmethod
+    def _none_string(cls, v: Any) -> Any:
+        return None if v == "none" else v
+
+    @model_validator(mode="after")
+    def _contact_fits_vehicles(self) -> "Case":
+        if self.contact.model == "rigid":
+            for i, v in enumerate(self.train.vehicles):
+                if v.kind == "ten_dof" or (v.kind == "sprung_mass" and v.unsprung_mass > 0):
+                    raise ValueError(
+                        f"rigid contact needs massless contact points: train.vehicles[{i}] has a wheel mass; "
+                        "use contact.model='linear' with a high linear_stiffness"
+                    )
+        return self
+
+    # --- identity -------------------------------------------------------------------------
+    def canonical_json(self) -> str:
+        """Sorted-key compact JSON of the full case (defaults included): the hash input."""
+        return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+
+    def hash(self) -> str:
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+    # --- parameter paths ------------------------------------------------------------------
+    def get_path(self, path: str) -> float:
+        """Value at a path like ``train.vehicles[*].carbody_mass`` (``[*]``: first element, all must agree)."""
+        values = _get_all(self.model_dump(mode="python"), _parse_path(path), path)
+        if not values:
+            raise KeyError(f"{path}: no such parameter in the case")
+        return float(values[0])
+
+    def with_values(self, values: dict[str, float]) -> "Case":
+        """A new validated case with the given path values set (``[*]`` sets every element)."""
+        data = self.model_dump(mode="python")
+        for path, value in values.items():
+            _set_all(data, _parse_path(path), float(value), path)
+        return Case.model_validate(data)
+
+
+GRAVITY = 9.81  # m/s^2
+
+
+_TOKEN = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)(\[(\*|\d+)\])?")
+
+
+def _parse_path(path: str) -> list[tuple[str, str | None]]:
+    parts = []
+    for piece in path.split("."):
+        m = _TOKEN.fullmatch(piece)
+        if not m:
+            raise KeyError(f"{path}: malformed parameter path")
+        parts.append((m.group(1), m.group(3)))
+    return parts
+
+
+def _children(node: Any, key: str, index: str | None, path: str) -> list[Any]:
+    if not isinstance(node, dict) or key not in node or node[key] is None:
+        raise KeyError(f"{path}: no such parameter in the case")
+    child = node[key]
+    if index is None:
+        return [child]
+    if not isinstance(child, list):
+        raise KeyError(f"{path}: {key} is not a list")
+    if index == "*":
+        return child
+    i = int(index)
+    if i >= len(child):
+        raise KeyError(f"{path}: index {i} out of range")
+    return [child[i]]
+
+
+def _get_all(node: Any, parts: list[tuple[str, str | None]], path: str) -> list[Any]:
+    key, index = parts[0]
+    kids = _children(node, key, index, path)
+    if len(parts) == 1:
+        return kids
+    out: list[Any] = []
+    for kid in kids:
+        if isinstance(kid, dict) and parts[1][0] not in kid:
+            continue  # mixed trains: a field only some vehicle kinds have
+        out.extend(_get_all(kid, parts[1:], path))
+    return out
+
+
+def _set_all(node: Any, parts: list[tuple[str, str | None]], value: float, path: str) -> None:
+    key, index = parts[0]
+    if len(parts) == 1:
+        if not isinstance(node, dict) or key not in node:
+            raise KeyError(f"{path}: no such parameter in the case")
+        if index is None:
+            node[key] = value
+        else:
+            seq = node[key]
+            for i in range(len(seq)) if index == "*" else [int(index)]:
+                seq[i] = value
+        return
+    touched = False
+    for kid in _children(node, key, index, path):
+        if isinstance(kid, dict) and parts[1][0] in kid:
+            _set_all(kid, parts[1:], value, path)
+            touched = True
+    if not touched:
+        raise KeyError(f"{path}: no such parameter in the case")

@@ -1,0 +1,55 @@
+"""Wheel–rail contact laws: Hertz (eq. 12), linear spring, rigid (massless follower)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .case import Contact
+
+
+def hertz_constant(radius: np.ndarray, tread: str) -> np.ndarray:
+    """G [m/N^(2/3)] (domain §5.2): worn 3.86 R^-0.115 e-8 (paper eq. 12), conical 4.57 R^-0.149 e-8."""
+    radius = np.asarray(radius, dtype=float)
+    if tread == "worn":
+        return 3.86e-8 * radius ** -0.115
+    return 4.57e-8 * radius ** -0.149
+
+
+@dataclass(frozen=True)
+class ContactLaw:
+    """F_wrz(δ), δ = Z_w − Z_r(x_w) − Z_0 (compression positive), with optional loss of contact."""
+
+    model: str
+    g: np.ndarray  # Hertz constant per axle (n_axles, 1)
+    stiffness: float
+    allow_separation: bool
+
+    def force(self, delta: np.ndarray, axles: np.ndarray) -> np.ndarray:
+        """F_wrz for compressions δ (len(axles), S) at the given axles."""
+        if self.model == "hertz":
+            g = self.g[axles]
+            if self.allow_separation:
+                return (np.maximum(delta, 0.0) / g) ** 1.5
+            return np.sign(delta) * (np.abs(delta) / g) ** 1.5  # bilateral: a benchmark idealisation
+        f = self.stiffness * delta
+        return np.maximum(f, 0.0) if self.allow_separation else f
+
+    def static_compression(self, wheel_force: np.ndarray) -> np.ndarray:
+        """δ₀ carrying a static F_wrz: G F^(2/3) (Hertz) or F/k (linear)."""
+        if self.model == "hertz":
+            return self.g * wheel_force ** (2.0 / 3.0)
+        return wheel_force / self.stiffness
+
+    def stiffness_at(self, wheel_force: np.ndarray) -> np.ndarray:
+        """Tangent stiffness dF/dδ at a load (for the stability estimate)."""
+        if self.model == "hertz":
+            return 1.5 * np.maximum(wheel_force, 1.0) ** (1.0 / 3.0) / self.g
+        return np.full_like(np.asarray(wheel_force, dtype=float), self.stiffness)
+
+
+def contact_law(contact: Contact, wheel_radius: np.ndarray) -> ContactLaw:
+    g = contact.hertz_constant if contact.hertz_constant is not None else hertz_constant(wheel_radius, contact.tread)
+    return ContactLaw(contact.model, np.broadcast_to(np.asarray(g, dtype=float), wheel_radius.shape),
+                      contact.linear_stiffness, contact.allow_separation)

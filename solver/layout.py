@@ -1,0 +1,95 @@
+"""Where everything lies along the line: rail, fasteners, slabs, support points, spans, axles.
+
+Coordinate x [m] runs along the track from the left rail end (x = 0) in the direction of
+travel. The train starts with its last axle ``rail_end_margin`` from the rail end and its
+first axle ``approach_length`` before the first span; the passage ends when the last axle
+is ``exit_length`` past the last span (domain §5.3: track before and after the bridges).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft
+
+from .case import Case
+
+
+@dataclass(frozen=True)
+class Layout:
+    rail_length: float
+    fastener_x: np.ndarray  # (N_f,) x_i = i L_f, rail pinned at 0 and rail_length
+    span_start: np.ndarray  # (n_spans,)
+    span_length: np.ndarray  # (n_spans,)
+    slab_start: np.ndarray  # (n_slabs,)
+    slab_span: np.ndarray  # (n_slabs,) span index under the slab, -1 = rigid subgrade
+    fastener_slab: np.ndarray  # (N_f,) slab index carrying each fastener
+    axle_offset: np.ndarray  # (n_axles,) distance behind the first axle
+    first_axle_start: float  # x of the first axle at t = 0
+    travel: float  # distance travelled during the passage
+
+    @property
+    def train_span(self) -> float:
+        return float(self.axle_offset[-1])
+
+    def axle_x(self, distance: float | np.ndarray) -> np.ndarray:
+        """Axle positions after travelling ``distance`` (broadcasts to (..., n_axles))."""
+        return self.first_axle_start + np.asarray(distance)[..., None] - self.axle_offset
+
+
+def train_axle_offsets(case: Case) -> np.ndarray:
+    """Axle positions behind the first axle of the train [m], vehicle after vehicle."""
+    offsets, front = [], 0.0
+    for v in case.train.vehicles:
+        offsets.extend(front + np.asarray(v.axle_offsets, dtype=float))
+        front += v.length
+    out = np.asarray(offsets)
+    return out - out[0]
+
+
+def fast_fastener_count(minimum: int) -> int:
+    """Smallest N ≥ minimum with N + 1 a fast FFT length (DST-I of size N uses FFT 2(N + 1))."""
+    return fft.next_fast_len(minimum + 1, real=True) - 1
+
+
+def build_layout(case: Case) -> Layout:
+    s = case.settings
+    offsets = train_axle_offsets(case)
+    train_span = float(offsets[-1])
+    span_len = np.array([b.length for b in case.bridges])
+    first_axle_start = s.rail_end_margin + train_span
+    bridge_start = first_axle_start + s.approach_length
+    span_start = bridge_start + np.concatenate([[0.0], np.cumsum(span_len)[:-1]])
+    bridge_end = bridge_start + span_len.sum()
+    travel = train_span + s.approach_length + span_len.sum() + s.exit_length
+    needed = first_axle_start + travel + s.rail_end_margin
+    if case.track is None:
+        return Layout(needed, np.zeros(0), span_start, span_len, np.zeros(0), np.zeros(0, int),
+                      np.zeros(0, int), offsets, first_axle_start, travel)
+    lf = case.track.fastener_spacing
+    n_f = fast_fastener_count(int(np.ceil(needed / lf)))
+    rail_length = (n_f + 1) * lf
+    fastener_x = lf * np.arange(1, n_f + 1)
+    # Slabs: laid segment by segment (subgrade, each span, subgrade), never across a span joint.
+    edges = [0.0, *span_start, bridge_end, rail_length]
+    seg_span = [-1, *range(len(span_len)), -1]
+    slab_start, slab_span = [], []
+    ls = case.track.slab_length
+    for (a, b), span in zip(zip(edges[:-1], edges[1:]), seg_span):
+        n = max(1, int(np.floor((b - a) / ls + 1e-9)))
+        if n * ls > (b - a) + 1e-9:
+            raise ValueError(f"track.slab_length = {ls} m is longer than a {b - a:.3f} m span or segment")
+        gap = ((b - a) - n * ls) / n
+        slab_start.extend(a + gap / 2 + i * (ls + gap) for i in range(n))
+        slab_span.extend([span] * n)
+    slab_start_arr = np.asarray(slab_start)
+    idx = np.searchsorted(slab_start_arr, fastener_x, side="right") - 1
+    idx = np.clip(idx, 0, len(slab_start_arr) - 1)
+    # A fastener in a gap between slabs is carried by the nearer slab.
+    nxt = np.clip(idx + 1, 0, len(slab_start_arr) - 1)
+    past_end = fastener_x - (slab_start_arr[idx] + ls)
+    to_next = slab_start_arr[nxt] - fastener_x
+    idx = np.where((past_end > 0) & (to_next < past_end), nxt, idx)
+    return Layout(rail_length, fastener_x, span_start, span_len, slab_start_arr,
+                  np.asarray(slab_span, dtype=int), idx, offsets, first_axle_start, travel)

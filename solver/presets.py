@@ -1,0 +1,101 @@
+"""Built-in consists and cases: the paper's train and case, Eurocode HSLM-A1…A10."""
+
+from __future__ import annotations
+
+from .case import Case, Irregularity, MovingForceVehicle, SlabTrack, Span, TenDofVehicle, Train
+
+# EN 1991-2 HSLM-A (domain §4.1): N intermediate coaches, coach length D [m],
+# bogie axle spacing d [m], point force P [kN].
+HSLM_A: dict[int, tuple[int, float, float, float]] = {
+    1: (18, 18.0, 2.0, 170.0),
+    2: (17, 19.0, 3.5, 200.0),
+    3: (16, 20.0, 2.0, 180.0),
+    4: (15, 21.0, 3.0, 190.0),
+    5: (14, 22.0, 2.0, 170.0),
+    6: (13, 23.0, 2.0, 180.0),
+    7: (13, 24.0, 2.0, 190.0),
+    8: (12, 25.0, 2.5, 190.0),
+    9: (11, 26.0, 2.0, 210.0),
+    10: (11, 27.0, 2.0, 210.0),
+}
+
+
+def paper_vehicle() -> TenDofVehicle:
+    """The car of the paper's Table 1 (masses given there in t, converted to kg)."""
+    mass_t, inertia_tm2, k_kn_per_m, c_kns_per_m = 1e3, 1e3, 1e3, 1e3
+    return TenDofVehicle(
+        name="paper car",
+        length=24.775,
+        carbody_mass=38.9 * mass_t,
+        carbody_pitch_inertia=1905 * inertia_tm2,
+        bogie_mass=2.2 * mass_t,
+        bogie_pitch_inertia=1.233 * inertia_tm2,
+        wheelset_mass=1.52 * mass_t,
+        primary_stiffness=887 * k_kn_per_m,
+        primary_damping=10 * c_kns_per_m,
+        secondary_stiffness=203 * k_kn_per_m,
+        secondary_damping=10 * c_kns_per_m,
+        half_bogie_spacing=8.6875,
+        half_wheelbase=1.25,
+        wheel_radius=0.46,
+    )
+
+
+def paper_train(n_vehicles: int = 8) -> Train:
+    return Train(name=f"paper train ({n_vehicles} cars)", vehicles=[paper_vehicle()] * n_vehicles)
+
+
+def paper_case(irregularity: bool = True) -> Case:
+    """The paper's case (§6.1, Table 1): 8 cars over 5 simply supported 32.5 m spans on slab track.
+
+    The irregularity is a German low-interference sample, 1–120 m (paper Fig. 3 gives no
+    spectrum name; domain §1.2), seed 0. ``irregularity=False`` gives the smooth track.
+    """
+    irr = Irregularity(kind="spectrum", spectrum="german_low", wavelength_min=1.0, wavelength_max=120.0, seed=0)
+    return Case(
+        name="paper: 8 cars over 5 x 32.5 m spans",
+        train=paper_train(8),
+        track=SlabTrack(),
+        bridges=[Span() for _ in range(5)],
+        irregularity=irr if irregularity else Irregularity(kind="none"),
+    )
+
+
+def hslm_axles(number: int) -> tuple[list[float], float]:
+    """Axle positions behind the first axle [m] and the axle force [N] of HSLM-A<number> (domain §4.1)."""
+    n, coach, d, p_kn = HSLM_A[number]
+    head = [0.0, 3.0, 14.0, 17.0, 17.0 + 3.525, 17.0 + 3.525 + d]
+    c0 = 17.0 + 3.525 / 2
+    middle = [c0 + i * coach + s * d / 2 for i in range(1, n + 2) for s in (-1, 1)]
+    centre = c0 + (n + 2) * coach / 2
+    tail = [2 * centre - x for x in reversed(head)]
+    return head + middle + tail, p_kn * 1e3
+
+
+def hslm_train(number: int) -> Train:
+    """HSLM-A<number> as one moving-force vehicle carrying all its 2N + 14 axles."""
+    if number not in HSLM_A:
+        raise ValueError(f"HSLM-A number must be 1..10, got {number}")
+    axles, force = hslm_axles(number)
+    vehicle = MovingForceVehicle(
+        name=f"HSLM-A{number}", length=axles[-1] + 3.525, axle_offsets=axles, axle_loads=[force] * len(axles)
+    )
+    return Train(name=f"HSLM-A{number}", vehicles=[vehicle])
+
+
+def hslm_case(number: int, spans: int = 5) -> Case:
+    """HSLM-A<number> as moving forces directly on the paper's spans (track: none, no irregularity)."""
+    return Case(name=f"HSLM-A{number} over {spans} x 32.5 m spans", train=hslm_train(number), track=None,
+                bridges=[Span() for _ in range(spans)])
+
+
+BUILTIN_CASES = {"paper": paper_case, "paper-smooth": lambda: paper_case(irregularity=False),
+                 **{f"hslm-a{i}": (lambda i=i: hslm_case(i)) for i in HSLM_A}}
+
+
+def builtin_case(name: str) -> Case:
+    """A built-in case by name: ``paper``, ``paper-smooth``, ``hslm-a1`` … ``hslm-a10``."""
+    try:
+        return BUILTIN_CASES[name.lower()]()
+    except KeyError:
+        raise ValueError(f"unknown built-in case {name!r}; choose from {sorted(BUILTIN_CASES)}") from None

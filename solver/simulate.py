@@ -1,0 +1,79 @@
+"""Entry points: one passage, a batch of parameter samples at one speed, a speed sweep."""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from ._version import SOLVER_VERSION
+from .case import Case
+from .errors import SolverError
+from .passage import Passage, build_profile
+from .response import Response
+from .system import CoupledSystem
+
+KMH = 1 / 3.6  # m/s per km/h
+
+
+class Cancelled(SolverError):
+    """The caller asked the integration to stop."""
+
+
+def _check_speed(speed_kmh: float) -> float:
+    if not np.isfinite(speed_kmh) or speed_kmh <= 0:
+        raise ValueError(f"speed_kmh must be a finite number > 0, got {speed_kmh}")
+    return speed_kmh * KMH
+
+
+def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Callable[[int], bool] | None = None
+                   ) -> list[Response]:
+    """Integrate S samples (same geometry, any material values) at one speed in one run.
+
+    All arrays carry a trailing sample axis; the result is one `Response` per case.
+    """
+    speed = _check_speed(speed_kmh)
+    system = CoupledSystem(list(cases), speed)
+    profile = build_profile(system.case, system)
+    passage = Passage(system, profile)
+    result, _ = passage.run(should_stop=should_stop)
+    if result.status == 1:
+        raise Cancelled(result.message)
+    rec = passage.rec
+    static = system.static_axle_load / 2
+    out = []
+    for q, case in enumerate(system.cases):
+        maxima = {
+            "bridge_displacement_max": float(rec.max_abs_displacement[:, q].max()),
+            "bridge_acceleration_max": float(rec.max_abs_acceleration[:, q].max()),
+            "wheel_force_max": float(rec.max_wheel_force[:, q].max()),
+            "wheel_force_min": float(rec.min_wheel_force[:, q].min()),
+            "wheel_unloading_ratio_max": float(np.max((static[:, q] - rec.min_wheel_force[:, q]) / static[:, q])),
+        }
+        if rec.max_carbody.shape[0]:
+            maxima["carbody_acceleration_max"] = float(rec.max_carbody[:, q].max())
+        out.append(Response(
+            speed_kmh=float(speed_kmh), t=rec.t, bridge_midspan_displacement=rec.midspan_displacement[:, q],
+            bridge_midspan_acceleration=rec.midspan_acceleration[:, q], carbody_acceleration=rec.carbody_acceleration[:, q],
+            wheel_rail_force=rec.wheel_force[:, q], static_wheel_force=static[:, q], step_maxima=maxima,
+            deck_filter_hz=case.settings.deck_filter_hz, ballastless=case.settings.ballastless, dt=passage.dt,
+            n_steps=passage.n_steps, max_stable_dt=passage.max_stable_dt, irregularity=profile,
+            provenance={"solver_version": SOLVER_VERSION, "case_hash": case.hash(), "speed_kmh": float(speed_kmh)},
+        ))
+    return out
+
+
+def simulate(case: Case, speed_kmh: float, *, should_stop: Callable[[int], bool] | None = None) -> Response:
+    """One passage of the case's train at ``speed_kmh`` (paper §2; Zhai integration eqs 14–16)."""
+    return simulate_batch([case], speed_kmh, should_stop=should_stop)[0]
+
+
+def sweep(case: Case, speeds_kmh: Sequence[float], *, progress: Callable[[int, int], None] | None = None
+          ) -> list[dict[str, float]]:
+    """Maxima at each speed (speed–response curves, paper Figs 4 and 6)."""
+    rows = []
+    for i, v in enumerate(speeds_kmh):
+        rows.append(simulate(case, float(v)).maxima())
+        if progress is not None:
+            progress(i + 1, len(speeds_kmh))
+    return rows

@@ -1,0 +1,325 @@
+"""The coupled train–slab track–bridge system with a leading sample axis (paper §2).
+
+State arrays have shape (n_dof, 2, S): displacement and velocity of every DOF for S
+samples that share the geometry but may differ in any material parameter. The DOFs are
+stacked as [rail modes | slab modes | span modes | vehicle DOFs].
+
+The rail–pad–slab–layer–span part is linear and time invariant; its only costly coupling,
+rail modes ↔ equally spaced fasteners, is a DST-I (sin(πki/(N_f + 1)), scipy.fft.dst),
+so each step costs O(N_f log N_f) instead of a dense N_f × N_r product. The wheel–rail
+forces (Hertz, eq. 12) are the only nonlinearity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft, sparse
+from scipy.linalg import lu_factor, lu_solve
+
+from .case import Case
+from .contact import ContactLaw, contact_law
+from .layout import Layout, build_layout
+from .modes import free_free_beta_l, free_free_shapes, pinned_circular_frequencies, pinned_shapes, pinned_slopes
+from .vehicles import MovingForceGroup, SprungMassGroup, TenDofGroup
+
+
+def geometry_signature(case: Case) -> str:
+    """Everything that fixes the DOF layout; samples of one batch must share it."""
+    d = case.model_dump(mode="json")
+    keep = {
+        "train": [{k: v[k] for k in v if k in ("kind", "length", "half_bogie_spacing", "half_wheelbase", "axle_offsets",
+                                              "axle_offset")} | {"massless": v.get("unsprung_mass", 1) == 0}
+                  for v in d["train"]["vehicles"]],
+        "contact": d["contact"]["model"],
+        "track": None if d["track"] is None else {k: d["track"][k] for k in (
+            "fastener_spacing", "slab_length", "supports_per_slab", "rail_modes", "slab_modes")},
+        "bridges": [{k: b[k] for k in ("length", "modes")} for b in d["bridges"]],
+        "settings": d["settings"],
+    }
+    return repr(keep)
+
+
+def _per_sample(cases: list[Case], getter) -> np.ndarray:
+    return np.array([getter(c) for c in cases], dtype=float)
+
+
+@dataclass
+class Blocks:
+    rail: slice
+    slab: slice
+    span: slice
+    vehicles: slice
+    n: int
+
+
+class CoupledSystem:
+    """Operators and parameters of one batch at one speed; `accelerations` is the hot path."""
+
+    def __init__(self, cases: list[Case], speed: float):
+        if not cases:
+            raise ValueError("at least one case is needed")
+        sig = geometry_signature(cases[0])
+        for i, c in enumerate(cases[1:], 1):
+            if geometry_signature(c) != sig:
+                raise ValueError(f"sample {i} differs from sample 0 in geometry, mode counts or settings; "
+                                 "only material parameters may vary within a batch")
+        self.cases = cases
+        self.case = cases[0]
+        self.S = len(cases)
+        self.speed = float(speed)
+        self.layout: Layout = build_layout(self.case)
+        self.has_track = self.case.track is not None
+        self._build_structure()
+        self._build_vehicles()
+        self.contact: ContactLaw = contact_law(self.case.contact, self.wheel_radius)
+        self.blocks = Blocks(self.rail_dofs, self.slab_dofs, self.span_dofs,
+                             slice(self.span_dofs.stop, self.span_dofs.stop + self.n_vehicle_dofs),
+                             self.span_dofs.stop + self.n_vehicle_dofs)
+
+    # ------------------------------------------------------------------ assembly
+    def _build_structure(self) -> None:
+        cases, lay = self.cases, self.layout
+        nb = [b.modes for b in self.case.bridges]
+        self.span_offsets = np.concatenate([[0], np.cumsum(nb)])
+        if self.has_track:
+            tr = self.case.track
+            self.n_f = lay.fastener_x.size
+            self.n_r = tr.rail_modes or (self.n_f + 1) // 2  # domain §5.3: half the fastener spans
+            if self.n_r > self.n_f:
+                raise ValueError(f"track.rail_modes = {self.n_r} exceeds the {self.n_f} fasteners of the rail")
+            self.n_s = tr.slab_modes
+            n_slabs = lay.slab_start.size
+        else:
+            self.n_f = self.n_r = self.n_s = n_slabs = 0
+        self.rail_dofs = slice(0, self.n_r)
+        self.slab_dofs = slice(self.n_r, self.n_r + n_slabs * self.n_s)
+        self.span_dofs = slice(self.slab_dofs.stop, self.slab_dofs.stop + int(self.span_offsets[-1]))
+
+        # spans: ω_k, damping, force scale 2/(m_b L_b) per DOF and sample
+        om, zeta, scale = [], [], []
+        for j in range(len(self.case.bridges)):
+            w = np.array([pinned_circular_frequencies(c.bridges[j].length, c.bridges[j].modes,
+                                                      c.bridges[j].elastic_modulus * c.bridges[j].second_moment,
+                                                      c.bridges[j].mass_per_length) for c in cases]).T
+            om.append(w)
+            zeta.append(np.broadcast_to(_per_sample(cases, lambda c: c.bridges[j].damping_ratio), w.shape))
+            scale.append(np.broadcast_to(_per_sample(cases, lambda c: 2 / (c.bridges[j].mass_per_length * c.bridges[j].length)), w.shape))
+        self.span_omega = np.concatenate(om)
+        self.span_om2 = self.span_omega ** 2
+        self.span_2zw = 2 * np.concatenate(zeta) * self.span_omega
+        self.span_scale = np.concatenate(scale)
+        # midspan displacement of every span from its modes: sin(kπ/2)
+        mid = np.zeros((len(nb), int(self.span_offsets[-1])))
+        for j, n in enumerate(nb):
+            mid[j, self.span_offsets[j]:self.span_offsets[j + 1]] = np.sin(np.pi * np.arange(1, n + 1) / 2)
+        self.midspan = mid
+
+        if not self.has_track:
+            return
+        tr = self.case.track
+        # rail: ω_r² per mode and sample; force scale 2/(m_r L_r)
+        lr = lay.rail_length
+        self.rail_om2 = np.array([pinned_circular_frequencies(lr, self.n_r, c.track.rail_elastic_modulus * c.track.rail_second_moment,
+                                                              c.track.rail_mass_per_length) ** 2 for c in cases]).T
+        self.rail_scale = _per_sample(cases, lambda c: 2 / (c.track.rail_mass_per_length * lr))
+        self.kp = _per_sample(cases, lambda c: c.track.pad_stiffness)
+        self.cp = _per_sample(cases, lambda c: c.track.pad_damping)
+        # slabs: modal matrices at fasteners (N_f × slab DOFs) and at support points
+        ls = tr.slab_length
+        n_sl = lay.slab_start.size
+        local_f = lay.fastener_x - lay.slab_start[lay.fastener_slab]
+        shapes_f = free_free_shapes(local_f, ls, self.n_s)
+        rows = np.repeat(np.arange(self.n_f), self.n_s)
+        cols = (lay.fastener_slab[:, None] * self.n_s + np.arange(self.n_s)).ravel()
+        self.slab_at_fastener = sparse.csr_matrix((shapes_f.ravel(), (rows, cols)), shape=(self.n_f, n_sl * self.n_s))
+        self.slab_at_fastener_T = self.slab_at_fastener.T.tocsr()
+        if tr.supports_per_slab == 0:
+            sup_slab = lay.fastener_slab
+            sup_local = np.clip(local_f, 0, ls)
+            counts = np.bincount(sup_slab, minlength=n_sl)
+            if np.any(counts == 0):
+                raise ValueError("a slab carries no fastener; set track.supports_per_slab > 0")
+            tributary = ls / counts[sup_slab]
+        else:
+            m = tr.supports_per_slab
+            sup_slab = np.repeat(np.arange(n_sl), m)
+            sup_local = np.tile((np.arange(m) + 0.5) * ls / m, n_sl)
+            tributary = np.full(sup_slab.size, ls / m)
+        self.n_sup = sup_slab.size
+        shapes_s = free_free_shapes(sup_local, ls, self.n_s)
+        rows = np.repeat(np.arange(self.n_sup), self.n_s)
+        cols = (sup_slab[:, None] * self.n_s + np.arange(self.n_s)).ravel()
+        self.slab_at_support = sparse.csr_matrix((shapes_s.ravel(), (rows, cols)), shape=(self.n_sup, n_sl * self.n_s))
+        self.slab_at_support_T = self.slab_at_support.T.tocsr()
+        # span displacement at support points (zero rows on the subgrade)
+        sup_x = lay.slab_start[sup_slab] + sup_local
+        sup_span = lay.slab_span[sup_slab]
+        r, cidx, vals = [], [], []
+        for j, b in enumerate(self.case.bridges):
+            on = np.nonzero(sup_span == j)[0]
+            if on.size == 0:
+                continue
+            sh = pinned_shapes(sup_x[on] - lay.span_start[j], b.length, b.modes)
+            r.append(np.repeat(on, b.modes))
+            cidx.append((self.span_offsets[j] + np.arange(b.modes))[None, :].repeat(on.size, 0).ravel())
+            vals.append(sh.ravel())
+        n_span = int(self.span_offsets[-1])
+        self.span_at_support = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(r), np.concatenate(cidx))),
+                                                 shape=(self.n_sup, n_span))
+        self.span_at_support_T = self.span_at_support.T.tocsr()
+        self.kl = np.outer(tributary, _per_sample(cases, lambda c: c.track.layer_stiffness))
+        self.cl = np.outer(tributary, _per_sample(cases, lambda c: c.track.layer_damping))
+        # slab modal frequencies and 1/(m_s L_s)
+        bl = free_free_beta_l(self.n_s)
+        self.slab_om2 = np.tile(np.array([(c.track.slab_elastic_modulus * c.track.slab_second_moment
+                                           / c.track.slab_mass_per_length) * (bl / ls) ** 4 for c in cases]).T, (n_sl, 1))
+        self.slab_scale = _per_sample(cases, lambda c: 1 / (c.track.slab_mass_per_length * ls))
+
+    def _build_vehicles(self) -> None:
+        cases = self.cases
+        axle_vehicle, axle_slot = [], []
+        for vi, v in enumerate(self.case.train.vehicles):
+            for s in range(len(v.axle_offsets)):
+                axle_vehicle.append(vi)
+                axle_slot.append(s)
+        self.n_axles = len(axle_vehicle)
+        axle_vehicle = np.array(axle_vehicle)
+        kinds = [v.kind for v in self.case.train.vehicles]
+        ids = lambda kind: [i for i, k in enumerate(kinds) if k == kind]  # noqa: E731
+        axles_of = lambda vids: np.array([np.nonzero(axle_vehicle == i)[0] for i in vids]).reshape(len(vids), -1)  # noqa: E731
+        ten = ids("ten_dof")
+        self.ten = TenDofGroup.build(cases, ten, axles_of(ten)) if ten else None
+        sm = ids("sprung_mass")
+        self.sprung = SprungMassGroup.build(cases, sm, axles_of(sm)[:, 0]) if sm else None
+        mf = ids("moving_force")
+        if mf:
+            ax = np.concatenate([np.nonzero(axle_vehicle == i)[0] for i in mf])
+            loads = np.array([[c.train.vehicles[axle_vehicle[a]].axle_loads[axle_slot[a]] for c in cases] for a in ax])
+            self.moving = MovingForceGroup(ax, loads)
+        else:
+            self.moving = None
+        start = self.span_dofs.stop
+        self.ten_dofs = slice(start, start + (len(ten) * 10 if ten else 0))
+        start = self.ten_dofs.stop
+        self.sprung_dofs = slice(start, start + (len(sm) * self.sprung.dofs_per_vehicle if sm else 0))
+        self.n_vehicle_dofs = self.sprung_dofs.stop - self.span_dofs.stop
+        # static axle load per axle and sample
+        p0 = np.zeros((self.n_axles, self.S))
+        if self.ten:
+            p0[self.ten.axle_ids.ravel()] = np.repeat(self.ten.static_axle_load, 4, axis=0)
+        if self.sprung:
+            p0[self.sprung.axle_ids] = self.sprung.static_axle_load
+        if self.moving:
+            p0[self.moving.axle_ids] = self.moving.axle_load
+        self.static_axle_load = p0
+        radius = [getattr(self.case.train.vehicles[a], "wheel_radius", 0.46) for a in axle_vehicle]
+        self.wheel_radius = np.array(radius)[:, None]
+        # axles with a wheel DOF (hertz/linear laws) and their DOF index
+        wdof = np.full(self.n_axles, -1)
+        if self.ten:
+            for g, axles in enumerate(self.ten.axle_ids):
+                wdof[axles] = self.ten_dofs.start + 10 * g + 6 + np.arange(4)
+        if self.sprung and not self.sprung.massless:
+            wdof[self.sprung.axle_ids] = self.sprung_dofs.start + 2 * np.arange(len(self.sprung.vehicle_ids)) + 1
+        self.wheel_dof = wdof
+        self.wheeled = np.nonzero(wdof >= 0)[0]
+
+    # ------------------------------------------------------------------ kinematics
+    @property
+    def duration(self) -> float:
+        return self.layout.travel / self.speed
+
+    def axle_x(self, t: float) -> np.ndarray:
+        return self.layout.axle_x(self.speed * t)
+
+    def support_shapes(self, x_axle: np.ndarray, slopes: bool = False) -> np.ndarray:
+        """Mode shapes of the running surface (rail, or spans when track is none) at the axles."""
+        if self.has_track:
+            f = pinned_slopes if slopes else pinned_shapes
+            return f(x_axle, self.layout.rail_length, self.n_r)
+        out = np.zeros((x_axle.size, int(self.span_offsets[-1])))
+        f = pinned_slopes if slopes else pinned_shapes
+        for j, b in enumerate(self.case.bridges):
+            out[:, self.span_offsets[j]:self.span_offsets[j + 1]] = f(x_axle - self.layout.span_start[j], b.length, b.modes)
+        return out
+
+    # ------------------------------------------------------------------ dynamics
+    def dst(self, a: np.ndarray) -> np.ndarray:
+        """Σ_k a_k sin(πki/(N_f + 1)) for i = 1…N_f, the rail at the fasteners (a: (N_r, m))."""
+        padded = np.zeros((self.n_f, a.shape[1]))
+        padded[: a.shape[0]] = a
+        return 0.5 * fft.dst(padded, type=1, axis=0)
+
+    def project(self, f: np.ndarray) -> np.ndarray:
+        """Σ_i f_i sin(πki/(N_f + 1)) for k = 1…N_r (f: (N_f, m))."""
+        return 0.5 * fft.dst(f, type=1, axis=0)[: self.n_r]
+
+    def structure_accelerations(self, y: np.ndarray, surface_force: np.ndarray, shapes: np.ndarray, out: np.ndarray) -> None:
+        """Rail, slab and span accelerations (eqs 5, 9, 10) for state y (n, 2, S).
+
+        ``surface_force``: force on the running surface at each axle (per rail with track,
+        per axle without) (n_axles, S); ``shapes``: running-surface mode shapes at the axles.
+        """
+        S = self.S
+        b = self.span_dofs
+        yb = y[b]
+        if self.has_track:
+            r, s = self.rail_dofs, self.slab_dofs
+            rail_f = self.dst(y[r].reshape(self.n_r, 2 * S)).reshape(self.n_f, 2, S)
+            slab_f = (self.slab_at_fastener @ y[s].reshape(-1, 2 * S)).reshape(self.n_f, 2, S)
+            rel = rail_f - slab_f
+            pad = self.kp * rel[:, 0] + self.cp * rel[:, 1]  # F_rsz (eq. 12), compression positive
+            out[r] = self.rail_scale * (shapes.T @ surface_force - self.project(pad)) - self.rail_om2 * y[r, 0]
+            lay_rel = (self.slab_at_support @ y[s].reshape(-1, 2 * S)).reshape(self.n_sup, 2, S)
+            lay_rel -= (self.span_at_support @ yb.reshape(-1, 2 * S)).reshape(self.n_sup, 2, S)
+            layer = self.kl * lay_rel[:, 0] + self.cl * lay_rel[:, 1]  # F_sbz (eq. 12)
+            out[s] = self.slab_scale * (2 * (self.slab_at_fastener_T @ pad) - self.slab_at_support_T @ layer) \
+                - self.slab_om2 * y[s, 0]
+            span_force = self.span_at_support_T @ layer
+        else:
+            span_force = shapes.T @ surface_force
+        out[b] = self.span_scale * span_force - self.span_2zw * yb[:, 1] - self.span_om2 * yb[:, 0]
+
+    def surface_force_scale(self) -> float:
+        """Force on the modelled running surface per wheel force F_wrz: one rail, or the whole deck."""
+        return 1.0 if self.has_track else 2.0
+
+    # ------------------------------------------------------------------ static start
+    def static_structure(self, shapes: np.ndarray) -> np.ndarray:
+        """Track and span modal displacements under the static wheel loads P0/2 (n_struct, S)."""
+        n = self.span_dofs.stop
+        out = np.zeros((n, self.S))
+        for q in range(self.S):
+            k = self._stiffness(q)
+            f = shapes.T @ (self.static_axle_load[:, q] / 2 * self.surface_force_scale())
+            rhs = np.zeros(n)
+            if self.has_track:
+                rhs[self.rail_dofs] = self.rail_scale[q] * f
+            else:
+                rhs[self.span_dofs] = self.span_scale[:, q] * f
+            out[:, q] = lu_solve(lu_factor(k), rhs)
+        return out
+
+    def _stiffness(self, q: int) -> np.ndarray:
+        """Dense acceleration-per-displacement matrix of the structure for sample q (static solve)."""
+        n = self.span_dofs.stop
+        k = np.zeros((n, n))
+        b = self.span_dofs
+        k[b, b] += np.diag(self.span_om2[:, q])
+        if self.has_track:
+            r, s = self.rail_dofs, self.slab_dofs
+            phi_r = pinned_shapes(self.layout.fastener_x, self.layout.rail_length, self.n_r)
+            sf = self.slab_at_fastener.toarray()
+            ss = self.slab_at_support.toarray()
+            bs = self.span_at_support.toarray()
+            kp, kl = self.kp[q], self.kl[:, q]
+            k[r, r] += np.diag(self.rail_om2[:, q]) + self.rail_scale[q] * kp * phi_r.T @ phi_r
+            k[r, s] -= self.rail_scale[q] * kp * phi_r.T @ sf
+            k[s, r] -= self.slab_scale[q] * 2 * kp * sf.T @ phi_r
+            k[s, s] += np.diag(self.slab_om2[:, q]) + self.slab_scale[q] * (2 * kp * sf.T @ sf + ss.T @ (kl[:, None] * ss))
+            k[s, b] -= self.slab_scale[q] * ss.T @ (kl[:, None] * bs)
+            k[b, s] -= self.span_scale[:, q][:, None] * (bs.T @ (kl[:, None] * ss))
+            k[b, b] += self.span_scale[:, q][:, None] * (bs.T @ (kl[:, None] * bs))
+        return k
