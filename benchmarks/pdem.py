@@ -29,17 +29,19 @@ def main() -> None:
     lim = 1.1 * np.abs(x).max()
     grid = np.linspace(-lim, lim, N_GRID)
 
-    tracemalloc.start()
     t0 = time.perf_counter()
     p = pdem_density(t, x, prob, grid)
     wall = time.perf_counter() - t0
+    # second run under tracemalloc for the allocation peak (tracing slows it down)
+    tracemalloc.start()
+    pdem_density(t, x, prob, grid)
     _, peak_py = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     stats = pdem_statistics(grid, p)
     rss_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
     print(f"case: {N_POINTS} points x {N_STEPS} steps x {N_GRID} cells, output {p.shape}")
-    print(f"wall time: {wall:.2f} s")
+    print(f"wall time (untraced run): {wall:.2f} s")
     print(f"peak traced (numpy) memory: {peak_py / 2**20:.1f} MiB; process max RSS: {rss_kib / 1024:.1f} MiB")
     print(f"mass range: {stats.mass.min():.9f} .. {stats.mass.max():.9f}")
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
