@@ -460,7 +460,11 @@ def representative_point_set(
     (:func:`sieved_glp`, WD criterion, ``max_candidates``).  ``lam`` selects the
     affine map of eq. (24) (with nu_j = std_j / |mean_j|), otherwise the inverse
     CDFs are used.  Probabilities are Voronoi-cell masses from
-    ``n_voronoi_samples`` scrambled-Sobol samples seeded by ``seed``.
+    ``n_voronoi_samples`` scrambled-Sobol samples seeded by ``seed`` (a cell
+    that catches no sample gets P = 0; the point is kept so that exactly
+    ``n_points`` are returned).  ``rearrange`` applies the two GF steps: step 1,
+    Voronoi probabilities of the rearranged points, step 2 with those
+    probabilities kept.
     """
     params = list(random_parameters)
     s = len(params)
@@ -506,8 +510,12 @@ def representative_point_set(
 
     if rearrange:
         pts = gf_rearrange(pts, ppfs)
-        pts = gf_rearrange(pts, ppfs, assign(pts))
-    prob = assign(pts)
+        prob = assign(pts)
+        # step 2 keeps P (as SelectPoint_GF.m); it preserves the marginal ranks, so
+        # repeating it changes nothing
+        pts = gf_rearrange(pts, ppfs, prob)
+    else:
+        prob = assign(pts)
     return PointSet(
         pts, prob, unit, "glp", kv.n, kv.h, kv.criterion, kv.discrepancy, n_inside,
         gf_discrepancy(pts, prob, cdfs),

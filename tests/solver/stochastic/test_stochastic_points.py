@@ -154,6 +154,8 @@ def test_rearrangement_lowers_gf_discrepancy() -> None:
     plain = representative_point_set(params, 64)
     rearr = representative_point_set(params, 64, rearrange=True)
     assert rearr.gf_discrepancy < plain.gf_discrepancy
+    # after step 2 each marginal jump straddles F: D_GF = max P_q / 2 exactly
+    assert rearr.gf_discrepancy == pytest.approx(rearr.probabilities.max() / 2, rel=1e-9)
 
 
 def test_gf_discrepancy_and_rearrange_1d() -> None:
