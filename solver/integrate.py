@@ -1,19 +1,16 @@
-"""Zhai's explicit two-step integration, eqs (14)–(16), over arrays with any trailing shape.
+"""Zhai's explicit two-step integration, eqs (14)–(16): stability limit and result contract.
 
-A small contract after scipy.integrate._ivp: the caller supplies ``accelerations(step, y, out)``
-and an ``observe(step, y, a)`` hook; the integrator returns an `IntegrationResult` with a
-status code and message. Blow-up (non-finite or absurd displacements) ends the run with a
-failure status instead of numbers.
+The stepping itself runs in the compiled kernel (`_kernel.run_steps`); this module holds
+what is independent of the model: the stable-step bound of the scheme for given ψ, φ and
+the small result record (status code and message, after scipy.integrate._ivp).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 
-from .errors import BlowUpError, StabilityError
+from .errors import StabilityError
 
 STATUS_MESSAGES = {0: "the passage was integrated to the end", -1: "integration blew up", 1: "cancelled"}
 
@@ -55,48 +52,3 @@ def check_time_step(dt: float, omega_max: float, psi: float, phi: float) -> floa
             max_stable_dt=dt_max,
         )
     return dt_max
-
-
-def zhai(
-    y: np.ndarray,
-    n_steps: int,
-    dt: float,
-    accelerations: Callable[[int, np.ndarray, np.ndarray], None],
-    observe: Callable[[int, np.ndarray, np.ndarray], None],
-    *,
-    psi: float = 0.5,
-    phi: float = 0.5,
-    blowup_limit: float = 0.5,
-    check_every: int = 200,
-    should_stop: Callable[[int], bool] | None = None,
-) -> IntegrationResult:
-    """Integrate y[..., 0, ...] (displacement) / y[..., 1, ...] (velocity) in place.
-
-    ``y`` has shape (n_dof, 2, *rest); ``accelerations(step, y, out)`` fills out (n_dof, *rest).
-    Step 0 is the initial state (eq. 14); step 1 uses eq. (15); later steps eq. (16).
-    """
-    a = np.empty_like(y[:, 0])
-    a_prev = np.empty_like(a)
-    x, v = y[:, 0], y[:, 1]
-    c_x0, c_x1 = (0.5 + psi) * dt * dt, psi * dt * dt
-    c_v0, c_v1 = (1 + phi) * dt, phi * dt
-    accelerations(0, y, a)
-    observe(0, y, a)
-    a_prev[...] = a  # eq. (15): the first step has no A_{n-2} term
-    for n in range(1, n_steps + 1):
-        x += dt * v
-        x += c_x0 * a - c_x1 * a_prev
-        v += c_v0 * a - c_v1 * a_prev
-        a_prev, a = a, a_prev
-        accelerations(n, y, a)
-        observe(n, y, a)
-        if n % check_every == 0 or n == n_steps:
-            peak = np.max(np.abs(x))
-            if not np.isfinite(peak) or not np.all(np.isfinite(a)) or peak > blowup_limit:
-                raise BlowUpError(
-                    f"the integration blew up at t = {n * dt:.4f} s (step {n}): "
-                    f"max |displacement| = {peak:.3g} m exceeds {blowup_limit} m or is not finite"
-                )
-            if should_stop is not None and should_stop(n):
-                return IntegrationResult(1, STATUS_MESSAGES[1], n)
-    return IntegrationResult(0, STATUS_MESSAGES[0], n_steps)

@@ -1,27 +1,30 @@
-"""One passage of the train at constant speed: contact forces, right-hand side, recording.
+"""One passage of the train at constant speed: static start, stability check, compiled stepping.
 
 Wheel positions are the same for every sample at one speed, so the running-surface mode
 shapes at the axles are shared by the batch; for the rail they are advanced by a complex
-phase rotation (sin(kπ(x + vΔt)/L) from sin, cos at x) instead of new sines every step.
+phase rotation (e^{ik(x+vΔt)} = e^{ikx} e^{ikvΔt}) and recomputed exactly every 2000 steps.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
+from . import _kernel as K
 from .case import Case
-from .integrate import check_time_step, zhai
+from .errors import BlowUpError
+from .integrate import IntegrationResult, STATUS_MESSAGES, check_time_step
 from .irregularity import Profile, profile_from_points, sample_profile
 from .system import CoupledSystem
 
-_RENORMALISE_EVERY = 2000  # steps between exact recomputations of the rotated rail shapes
+BLOCK_STEPS = 2000  # steps per compiled call: progress and cancellation are checked between blocks
 
 
 def build_profile(case: Case, system: CoupledSystem) -> Profile | None:
-    """The irregularity sample along the whole line, faded in over the first half of the approach."""
+    """The irregularity along the whole line, faded in over the first half of the approach (domain §5.3)."""
     irr = case.irregularity
     if irr.kind == "none":
         return None
@@ -38,112 +41,110 @@ def build_profile(case: Case, system: CoupledSystem) -> Profile | None:
 
 @dataclass
 class Records:
-    """Decimated histories (…, n_out) and per-step running maxima (…)."""
+    """Decimated histories (channel, S, n_out) and running maxima over every step (channel, S)."""
 
     t: np.ndarray
-    midspan_displacement: np.ndarray  # (n_spans, S, n_out)
+    midspan_displacement: np.ndarray
     midspan_acceleration: np.ndarray
-    carbody_acceleration: np.ndarray  # (n_cars, S, n_out) signed, end with the larger |a| (eq. 32)
-    wheel_force: np.ndarray  # (n_axles, S, n_out) F_wrz per wheel
-    max_abs_displacement: np.ndarray  # (n_spans, S)
+    carbody_acceleration: np.ndarray  # signed a_v (eq. 32) at the car end with the larger |a|
+    wheel_force: np.ndarray  # F_wrz per wheel
+    max_abs_displacement: np.ndarray
     max_abs_acceleration: np.ndarray
-    max_carbody: np.ndarray  # (n_cars, S)
-    min_wheel_force: np.ndarray  # (n_axles, S)
+    max_carbody: np.ndarray
+    min_wheel_force: np.ndarray
     max_wheel_force: np.ndarray
 
 
 class Passage:
-    """Right-hand side and recorder of one batch at one speed (paper §2.5–2.6)."""
+    """Arrays of one batch at one speed for the compiled kernel, and the run itself."""
 
     def __init__(self, system: CoupledSystem, profile: Profile | None):
-        self.sys = system
-        self.profile = profile
-        s = system.case.settings
+        self.sys = sysm = system
+        s = sysm.case.settings
         self.dt = s.dt
-        self.n_steps = int(math.ceil(system.duration / self.dt))
+        self.n_steps = int(math.ceil(sysm.duration / self.dt))
         self.decimation = s.output_decimation
-        sysm = system
+        S = sysm.S
         self.surface = sysm.rail_dofs if sysm.has_track else sysm.span_dofs
-        self.surface_scale = sysm.surface_force_scale()
-        n_modes = self.surface.stop - self.surface.start
+        n_surf = self.surface.stop - self.surface.start
+        n_ax = sysm.n_axles
+        lay = sysm.layout
+        self.kl = np.pi * np.arange(1, sysm.n_r + 1) / lay.rail_length if sysm.has_track else np.zeros(0)
+        self.sh = np.zeros((n_ax, n_surf))
+        self.sl = np.zeros((n_ax, n_surf))
+        self.P = np.zeros((n_ax, S))
+        self.sv = np.zeros((n_ax, S))
+        axle_x0 = lay.axle_x(0.0).astype(np.float64)
+        if profile is not None:
+            prof = (float(profile.x[0]), float(profile.dx), np.ascontiguousarray(profile.z, dtype=np.float64))
+        else:
+            prof = (0.0, 1.0, np.zeros(0))
+        law = sysm.contact
+        massless = sysm.sprung is not None and sysm.sprung.massless
+        self.ip = np.array([self.surface.start, n_surf, sysm.n_r, sysm.n_f, sysm.slab_dofs.start, sysm.slab_dofs.stop,
+                            sysm.span_dofs.start, sysm.span_dofs.stop, int(sysm.has_track),
+                            0 if law.model == "hertz" else 1, int(law.allow_separation), int(massless), n_ax], np.int64)
+        self.fp = np.array([sysm.speed, law.stiffness, sysm.surface_force_scale(), prof[0], prof[1]])
+        z = lambda *shape: np.zeros(shape)  # noqa: E731
         if sysm.has_track:
-            k = np.arange(1, n_modes + 1)
-            self._kl = np.pi * k / sysm.layout.rail_length
-            self._rot = np.exp(1j * self._kl * sysm.speed * self.dt)
-            self._phase = self._exact_phase(0)
-        self.shapes = self._shapes(0)
-        self.wheel_force = np.zeros((sysm.n_axles, sysm.S))
+            i64 = lambda a: np.asarray(a, dtype=np.int64)  # noqa: E731
+            track = (sysm.rail_om2, sysm.rail_scale, sysm.kp, sysm.cp, i64(lay.fastener_slab), sysm.fastener_shape,
+                     i64(sysm.support_slab), sysm.support_shape, i64(sysm.support_span), i64(sysm.support_span_offset),
+                     i64(sysm.support_span_modes), sysm.support_span_shape, sysm.kl, sysm.cl, sysm.slab_om2,
+                     sysm.slab_scale)
+        else:
+            e = np.zeros(0, np.int64)
+            track = (z(0, S), z(S), z(S), z(S), e, z(0, 1), e, z(0, 1), e, e, e, z(0, 1), z(0, S), z(0, S), z(0, S), z(S))
+        ten = sysm.ten
+        if ten is not None:
+            ten_dof0 = sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids))
+            ten_axles = ten.axle_ids.astype(np.int64)
+            ten_par = np.stack([ten.mc, ten.jc, ten.mt, ten.jt, ten.mw, ten.k1, ten.c1, ten.k2, ten.c2, ten.lc, ten.lt,
+                                ten.static_axle_load])
+            half_len = ten.half_length
+        else:
+            ten_dof0, ten_axles, ten_par, half_len = np.zeros(0, np.int64), np.zeros((0, 4), np.int64), z(12, 0, S), z(0, S)
+        sm = sysm.sprung
+        if sm is not None:
+            sm_dof0 = sysm.sprung_dofs.start + sm.dofs_per_vehicle * np.arange(len(sm.vehicle_ids))
+            sm_par = np.stack([sm.ms, sm.mu, sm.k, sm.c, sm.static_axle_load])
+            sm_axles = sm.axle_ids.astype(np.int64)
+        else:
+            sm_dof0, sm_par, sm_axles = np.zeros(0, np.int64), z(5, 0, S), np.zeros(0, np.int64)
+        mov = sysm.moving
+        mov_axles = mov.axle_ids.astype(np.int64) if mov is not None else np.zeros(0, np.int64)
+        mov_load = mov.axle_load if mov is not None else z(0, S)
+        n_f = sysm.n_f
+        work = (z(n_f, S), z(n_f, S))
+        self.arr = (self.sh, self.sl, axle_x0, sysm.wheel_dof.astype(np.int64), np.ascontiguousarray(law.g[:, 0]),
+                    prof[2], mov_axles, mov_load, *track, sysm.span_om2, sysm.span_2zw, sysm.span_scale,
+                    ten_dof0.astype(np.int64), ten_axles, ten_par, sm_dof0.astype(np.int64), sm_axles, sm_par, *work)
+        self.arr = tuple(np.ascontiguousarray(a) if isinstance(a, np.ndarray) else a for a in self.arr)
+        self.arr_obs = (np.ascontiguousarray(sysm.midspan), ten_dof0.astype(np.int64), np.ascontiguousarray(half_len))
+        rot = np.exp(1j * self.kl * sysm.speed * self.dt)
+        self.ph_re = np.zeros((n_ax, self.kl.size))
+        self.ph_im = np.zeros((n_ax, self.kl.size))
+        self.rot = (self.ph_re, self.ph_im, np.ascontiguousarray(rot.real), np.ascontiguousarray(rot.imag), self.kl,
+                    axle_x0, float(lay.rail_length), lay.span_start.astype(np.float64),
+                    lay.span_length.astype(np.float64), sysm.span_offsets.astype(np.int64))
+        self.profile = profile
         self._alloc_records()
 
-    # -------------------------------------------------------------- kinematics
-    def _exact_phase(self, step: int) -> np.ndarray:
-        x = self.sys.axle_x(step * self.dt)
-        return np.exp(1j * np.outer(x, self._kl))
+    # -------------------------------------------------------------- pieces
+    def _set_shapes(self, t: float) -> None:
+        _, _, _, _, kl, axle_x0, rail_length, span_start, span_len, span_off = self.rot
+        K._shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), rail_length, self.sh.shape[1], kl, span_start, span_len,
+                  span_off, self.sh, self.sl)
+        x = axle_x0 + self.sys.speed * t
+        self.ph_re[...] = np.cos(np.outer(x, kl))
+        self.ph_im[...] = np.sin(np.outer(x, kl))
 
-    def _shapes(self, step: int) -> np.ndarray:
-        if not self.sys.has_track:
-            return self.sys.support_shapes(self.sys.axle_x(step * self.dt))
-        if step % _RENORMALISE_EVERY == 0:
-            self._phase = self._exact_phase(step)
-        x = self.sys.axle_x(step * self.dt)
-        inside = (x > 0) & (x < self.sys.layout.rail_length)
-        return np.where(inside[:, None], self._phase.imag, 0.0)
+    def accelerations(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """Right-hand side of the coupled system (the kernel's) at time t with the current shapes."""
+        A = np.zeros_like(X)
+        K.rhs(t, np.ascontiguousarray(X), np.ascontiguousarray(V), A, self.P, self.sv, self.ip, self.fp, self.arr)
+        return A
 
-    def _advance(self, step: int) -> None:
-        if self.sys.has_track and step % _RENORMALISE_EVERY != 0:
-            self._phase *= self._rot
-        self.shapes = self._shapes(step)
-
-    def irregularity(self, step: int) -> tuple[np.ndarray, np.ndarray]:
-        """Z_0 and dZ_0/dt at the axles (n_axles, 1)."""
-        x = self.sys.axle_x(step * self.dt)
-        if self.profile is None:
-            z = np.zeros_like(x)
-            return z[:, None], z[:, None]
-        return self.profile.at(x)[:, None], (self.sys.speed * self.profile.slope(x))[:, None]
-
-    # -------------------------------------------------------------- dynamics
-    def accelerations(self, step: int, y: np.ndarray, out: np.ndarray) -> None:
-        sysm = self.sys
-        if step > 0:
-            self._advance(step)
-        shapes = self.shapes
-        z0, z0dot = self.irregularity(step)
-        surface = shapes @ y[self.surface, 0] + z0  # running surface under each axle (n_axles, S)
-        f = self.wheel_force
-        if sysm.wheeled.size:
-            w = sysm.wheeled
-            delta = y[sysm.wheel_dof[w], 0] - surface[w]  # eq. (12)
-            f[w] = sysm.contact.force(delta, w)
-        if sysm.moving is not None:
-            f[sysm.moving.axle_ids] = 0.5 * sysm.moving.axle_load
-        if sysm.sprung is not None and sysm.sprung.massless:
-            ids = sysm.sprung.axle_ids
-            sdot = (shapes[ids] @ y[self.surface, 1] + sysm.speed * (self._slopes(step)[ids] @ y[self.surface, 0])
-                    + z0dot[ids])
-            xs = y[sysm.sprung_dofs].reshape(len(ids), 1, 2, -1)
-            f[ids] = sysm.sprung.massless_wheel_force(xs[:, :, 0], xs[:, :, 1], surface[ids][:, None], sdot[:, None])[:, 0]
-            self._sprung_contact = (surface[ids], sdot)
-        sysm.structure_accelerations(y, f * self.surface_scale, shapes, out)
-        if sysm.ten is not None:
-            g = sysm.ten
-            yv = y[sysm.ten_dofs].reshape(len(g.vehicle_ids), 10, 2, -1)
-            g.accelerations(yv[:, :, 0], yv[:, :, 1], f[g.axle_ids], out[sysm.ten_dofs].reshape(len(g.vehicle_ids), 10, -1))
-        if sysm.sprung is not None:
-            g = sysm.sprung
-            nd = g.dofs_per_vehicle
-            yv = y[sysm.sprung_dofs].reshape(len(g.vehicle_ids), nd, 2, -1)
-            ov = out[sysm.sprung_dofs].reshape(len(g.vehicle_ids), nd, -1)
-            if g.massless:
-                cz, cv = self._sprung_contact
-                g.accelerations(yv[:, :, 0], yv[:, :, 1], None, ov, cz, cv)
-            else:
-                g.accelerations(yv[:, :, 0], yv[:, :, 1], f[g.axle_ids], ov)
-
-    def _slopes(self, step: int) -> np.ndarray:
-        return self.sys.support_shapes(self.sys.axle_x(step * self.dt), slopes=True)
-
-    # -------------------------------------------------------------- recording
     def _alloc_records(self) -> None:
         sysm = self.sys
         n_out = self.n_steps // self.decimation + 1
@@ -151,95 +152,90 @@ class Passage:
         n_cars = len(sysm.ten.vehicle_ids) if sysm.ten is not None else 0
         self.rec = Records(
             t=np.arange(n_out) * self.decimation * self.dt,
-            midspan_displacement=np.zeros((n_sp, S, n_out)),
-            midspan_acceleration=np.zeros((n_sp, S, n_out)),
-            carbody_acceleration=np.zeros((n_cars, S, n_out)),
-            wheel_force=np.zeros((sysm.n_axles, S, n_out)),
-            max_abs_displacement=np.zeros((n_sp, S)),
-            max_abs_acceleration=np.zeros((n_sp, S)),
-            max_carbody=np.zeros((n_cars, S)),
-            min_wheel_force=np.full((sysm.n_axles, S), np.inf),
-            max_wheel_force=np.full((sysm.n_axles, S), -np.inf),
-        )
+            midspan_displacement=np.zeros((n_sp, S, n_out)), midspan_acceleration=np.zeros((n_sp, S, n_out)),
+            carbody_acceleration=np.zeros((n_cars, S, n_out)), wheel_force=np.zeros((sysm.n_axles, S, n_out)),
+            max_abs_displacement=np.zeros((n_sp, S)), max_abs_acceleration=np.zeros((n_sp, S)),
+            max_carbody=np.zeros((n_cars, S)), min_wheel_force=np.full((sysm.n_axles, S), np.inf),
+            max_wheel_force=np.full((sysm.n_axles, S), -np.inf))
 
-    def observe(self, step: int, y: np.ndarray, a: np.ndarray) -> None:
-        sysm, r = self.sys, self.rec
-        b = sysm.span_dofs
-        disp = sysm.midspan @ y[b, 0]
-        acc = sysm.midspan @ a[b]
-        np.maximum(r.max_abs_displacement, np.abs(disp), out=r.max_abs_displacement)
-        np.maximum(r.max_abs_acceleration, np.abs(acc), out=r.max_abs_acceleration)
-        np.minimum(r.min_wheel_force, self.wheel_force, out=r.min_wheel_force)
-        np.maximum(r.max_wheel_force, self.wheel_force, out=r.max_wheel_force)
-        car = None
-        if sysm.ten is not None:
-            av = a[sysm.ten_dofs].reshape(len(sysm.ten.vehicle_ids), 10, -1)
-            car = sysm.ten.carbody_signed(av)
-            np.maximum(r.max_carbody, np.abs(car), out=r.max_carbody)
-        if step % self.decimation == 0:
-            i = step // self.decimation
-            r.midspan_displacement[:, :, i] = disp
-            r.midspan_acceleration[:, :, i] = acc
-            r.wheel_force[:, :, i] = self.wheel_force
-            if car is not None:
-                r.carbody_acceleration[:, :, i] = car
+    def _observe(self, step: int, X: np.ndarray, A: np.ndarray) -> None:
+        r = self.rec
+        K.observe(step, X, A, self.P, self.ip, self.arr_obs, r.midspan_displacement, r.midspan_acceleration,
+                  r.carbody_acceleration, r.wheel_force, r.max_abs_displacement, r.max_abs_acceleration, r.max_carbody,
+                  r.min_wheel_force, r.max_wheel_force, self.decimation)
 
-    # -------------------------------------------------------------- start and run
-    def initial_state(self) -> np.ndarray:
-        """Static equilibrium of the coupled system at t = 0 (wheel forces exactly P0/2)."""
+    # -------------------------------------------------------------- start
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Static equilibrium at t = 0: track under P0/2 per wheel, suspensions undeflected."""
         sysm = self.sys
-        y = np.zeros((sysm.blocks.n, 2, sysm.S))
+        self._set_shapes(0.0)
+        X = np.zeros((sysm.blocks.n, sysm.S))
         n_struct = sysm.span_dofs.stop
-        y[:n_struct, 0] = sysm.static_structure(self.shapes)
-        z0, _ = self.irregularity(0)
-        surface = self.shapes @ y[self.surface, 0] + z0
+        X[:n_struct] = sysm.static_structure(self.sh)
+        z0 = self.profile.at(sysm.axle_x(0.0))[:, None] if self.profile is not None else 0.0
+        surface = self.sh @ X[self.surface] + z0
         half = sysm.static_axle_load / 2
+        comp = sysm.contact.static_compression(half) if sysm.contact.model != "rigid" else 0 * half
         if sysm.ten is not None:
             g = sysm.ten
-            wz = surface[g.axle_ids] + sysm.contact.static_compression(half[g.axle_ids].reshape(-1, sysm.S)
-                                                                       ).reshape(len(g.vehicle_ids), 4, -1) \
-                if sysm.contact.model != "rigid" else surface[g.axle_ids]
-            y[sysm.ten_dofs, 0] = g.static_state(wz).reshape(-1, sysm.S)
+            wz = (surface + comp)[g.axle_ids]
+            X[sysm.ten_dofs] = g.static_state(wz).reshape(-1, sysm.S)
         if sysm.sprung is not None:
             g = sysm.sprung
             base = surface[g.axle_ids]
             if g.massless:
-                y[sysm.sprung_dofs, 0] = base
+                X[sysm.sprung_dofs] = base
             else:
-                wz = base + sysm.contact.static_compression(half[g.axle_ids])
-                y[sysm.sprung_dofs, 0] = np.stack([wz, wz], axis=1).reshape(-1, sysm.S)
-        return y
+                wz = base + comp[g.axle_ids]
+                X[sysm.sprung_dofs] = np.stack([wz, wz], axis=1).reshape(-1, sysm.S)
+        return X, np.zeros_like(X)
 
-    def highest_frequency(self, y0: np.ndarray, iterations: int = 60) -> float:
-        """ω_max [rad/s] of the system linearised about the static state (power iteration, all samples)."""
+    def highest_frequency(self, X0: np.ndarray, V0: np.ndarray, iterations: int = 80) -> float:
+        """ω_max [rad/s] of the system linearised about the start state (power iteration, all samples).
+
+        Power iteration approaches |λ_max| from below; 3 % is added so the check errs safe.
+        """
         rng = np.random.default_rng(12345)
-        probe = np.zeros_like(y0)
-        probe[:, 0] = rng.standard_normal(probe[:, 0].shape)
-        base = np.empty_like(y0[:, 0])
-        moved = np.empty_like(base)
-        saved_force = self.wheel_force.copy()
-        self.accelerations(0, y0, base)
-        lam = np.zeros(self.sys.S)
-        eps = 1e-7
+        probe = rng.standard_normal(X0.shape)
+        base = self.accelerations(0.0, X0, V0)
+        eps = 1e-8
+        lam = np.zeros(X0.shape[1])
         for _ in range(iterations):
-            norm = np.linalg.norm(probe[:, 0], axis=0)
-            probe[:, 0] /= norm
-            self.accelerations(0, y0 + eps * probe, moved)
-            jac = (moved - base) / eps
+            probe /= np.linalg.norm(probe, axis=0)
+            jac = (self.accelerations(0.0, X0 + eps * probe, V0) - base) / eps
             lam = np.linalg.norm(jac, axis=0)
-            probe[:, 0] = jac
-        self.wheel_force[...] = saved_force
-        return float(np.sqrt(lam.max()) * 1.02)
+            probe = jac
+        self.accelerations(0.0, X0, V0)  # leave the wheel forces of the start state in self.P
+        return float(np.sqrt(lam.max()) * 1.03)
 
-    def run(self, should_stop=None):
-        y = self.initial_state()
+    # -------------------------------------------------------------- run
+    def run(self, should_stop: Callable[[int], bool] | None = None,
+            progress: Callable[[int, int], None] | None = None) -> IntegrationResult:
         s = self.sys.case.settings
-        omega = self.highest_frequency(y)
+        X, V = self.initial_state()
+        omega = self.highest_frequency(X, V)
         self.max_stable_dt = check_time_step(self.dt, omega, s.psi, s.phi)
-        if self.sys.has_track:
-            self._phase = self._exact_phase(0)
-        self.shapes = self._shapes(0)
-        result = zhai(y, self.n_steps, self.dt, self.accelerations, self.observe, psi=s.psi, phi=s.phi,
-                      blowup_limit=s.blowup_displacement, should_stop=should_stop)
-        return result, y
-
+        self._set_shapes(0.0)
+        A = self.accelerations(0.0, X, V)
+        Ap = A.copy()  # eq. (15): the first step has no A_{n-2} term
+        self._observe(0, X, A)
+        r = self.rec
+        recs = (r.midspan_displacement, r.midspan_acceleration, r.carbody_acceleration, r.wheel_force,
+                r.max_abs_displacement, r.max_abs_acceleration, r.max_carbody, r.min_wheel_force, r.max_wheel_force)
+        n = 0
+        while n < self.n_steps:
+            n1 = min(n + BLOCK_STEPS, self.n_steps)
+            status, last = K.run_steps(n, n1, self.dt, s.psi, s.phi, s.blowup_displacement, X, V, A, Ap, self.P,
+                                       self.sv, self.ip, self.fp, self.arr, self.rot, self.arr_obs, recs,
+                                       self.decimation)
+            if status == K.STATUS_BLOWUP:
+                raise BlowUpError(f"the integration blew up at t = {last * self.dt:.4f} s (step {last}): "
+                                  f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
+                                  "or became non-finite")
+            n = n1
+            if progress is not None:
+                progress(n, self.n_steps)
+            if should_stop is not None and n < self.n_steps and should_stop(n):
+                return IntegrationResult(1, STATUS_MESSAGES[1], n)
+        self.final_state = (X, V)
+        return IntegrationResult(0, STATUS_MESSAGES[0], self.n_steps)

@@ -26,8 +26,8 @@ def _check_speed(speed_kmh: float) -> float:
     return speed_kmh * KMH
 
 
-def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Callable[[int], bool] | None = None
-                   ) -> list[Response]:
+def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Callable[[int], bool] | None = None,
+                   progress: Callable[[int, int], None] | None = None) -> list[Response]:
     """Integrate S samples (same geometry, any material values) at one speed in one run.
 
     All arrays carry a trailing sample axis; the result is one `Response` per case.
@@ -36,7 +36,7 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Call
     system = CoupledSystem(list(cases), speed)
     profile = build_profile(system.case, system)
     passage = Passage(system, profile)
-    result, _ = passage.run(should_stop=should_stop)
+    result = passage.run(should_stop=should_stop, progress=progress)
     if result.status == 1:
         raise Cancelled(result.message)
     rec = passage.rec
@@ -63,9 +63,10 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Call
     return out
 
 
-def simulate(case: Case, speed_kmh: float, *, should_stop: Callable[[int], bool] | None = None) -> Response:
+def simulate(case: Case, speed_kmh: float, *, should_stop: Callable[[int], bool] | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Response:
     """One passage of the case's train at ``speed_kmh`` (paper §2; Zhai integration eqs 14–16)."""
-    return simulate_batch([case], speed_kmh, should_stop=should_stop)[0]
+    return simulate_batch([case], speed_kmh, should_stop=should_stop, progress=progress)[0]
 
 
 def sweep(case: Case, speeds_kmh: Sequence[float], *, progress: Callable[[int, int], None] | None = None

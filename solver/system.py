@@ -1,8 +1,8 @@
-"""The coupled train–slab track–bridge system with a leading sample axis (paper §2).
+"""The coupled train–slab track–bridge system with a sample axis (paper §2).
 
-State arrays have shape (n_dof, 2, S): displacement and velocity of every DOF for S
-samples that share the geometry but may differ in any material parameter. The DOFs are
-stacked as [rail modes | slab modes | span modes | vehicle DOFs].
+State arrays have shape (n_dof, S): every DOF for S samples that share the geometry but
+may differ in any material parameter. The DOFs are stacked as
+[rail modes | slab modes | span modes | vehicle DOFs].
 
 The rail–pad–slab–layer–span part is linear and time invariant; its only costly coupling,
 rail modes ↔ equally spaced fasteners, is a DST-I (sin(πki/(N_f + 1)), scipy.fft.dst),
@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft, sparse
+from scipy import sparse
 from scipy.linalg import lu_factor, lu_solve
 
 from .case import Case
@@ -133,6 +133,7 @@ class CoupledSystem:
         shapes_f = free_free_shapes(local_f, ls, self.n_s)
         rows = np.repeat(np.arange(self.n_f), self.n_s)
         cols = (lay.fastener_slab[:, None] * self.n_s + np.arange(self.n_s)).ravel()
+        self.fastener_shape = shapes_f
         self.slab_at_fastener = sparse.csr_matrix((shapes_f.ravel(), (rows, cols)), shape=(self.n_f, n_sl * self.n_s))
         self.slab_at_fastener_T = self.slab_at_fastener.T.tocsr()
         if tr.supports_per_slab == 0:
@@ -149,6 +150,7 @@ class CoupledSystem:
             tributary = np.full(sup_slab.size, ls / m)
         self.n_sup = sup_slab.size
         shapes_s = free_free_shapes(sup_local, ls, self.n_s)
+        self.support_slab, self.support_shape = sup_slab, shapes_s
         rows = np.repeat(np.arange(self.n_sup), self.n_s)
         cols = (sup_slab[:, None] * self.n_s + np.arange(self.n_s)).ravel()
         self.slab_at_support = sparse.csr_matrix((shapes_s.ravel(), (rows, cols)), shape=(self.n_sup, n_sl * self.n_s))
@@ -166,6 +168,14 @@ class CoupledSystem:
             cidx.append((self.span_offsets[j] + np.arange(b.modes))[None, :].repeat(on.size, 0).ravel())
             vals.append(sh.ravel())
         n_span = int(self.span_offsets[-1])
+        max_modes = max(b.modes for b in self.case.bridges)
+        self.support_span = sup_span
+        self.support_span_offset = np.where(sup_span >= 0, self.span_offsets[np.maximum(sup_span, 0)], 0)
+        self.support_span_modes = np.where(sup_span >= 0, np.array([b.modes for b in self.case.bridges])[np.maximum(sup_span, 0)], 0)
+        self.support_span_shape = np.zeros((self.n_sup, max_modes))
+        for j, b in enumerate(self.case.bridges):
+            on = np.nonzero(sup_span == j)[0]
+            self.support_span_shape[on, :b.modes] = pinned_shapes(sup_x[on] - lay.span_start[j], b.length, b.modes)
         self.span_at_support = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(r), np.concatenate(cidx))),
                                                  shape=(self.n_sup, n_span))
         self.span_at_support_T = self.span_at_support.T.tocsr()
@@ -244,43 +254,6 @@ class CoupledSystem:
         for j, b in enumerate(self.case.bridges):
             out[:, self.span_offsets[j]:self.span_offsets[j + 1]] = f(x_axle - self.layout.span_start[j], b.length, b.modes)
         return out
-
-    # ------------------------------------------------------------------ dynamics
-    def dst(self, a: np.ndarray) -> np.ndarray:
-        """Σ_k a_k sin(πki/(N_f + 1)) for i = 1…N_f, the rail at the fasteners (a: (N_r, m))."""
-        padded = np.zeros((self.n_f, a.shape[1]))
-        padded[: a.shape[0]] = a
-        return 0.5 * fft.dst(padded, type=1, axis=0)
-
-    def project(self, f: np.ndarray) -> np.ndarray:
-        """Σ_i f_i sin(πki/(N_f + 1)) for k = 1…N_r (f: (N_f, m))."""
-        return 0.5 * fft.dst(f, type=1, axis=0)[: self.n_r]
-
-    def structure_accelerations(self, y: np.ndarray, surface_force: np.ndarray, shapes: np.ndarray, out: np.ndarray) -> None:
-        """Rail, slab and span accelerations (eqs 5, 9, 10) for state y (n, 2, S).
-
-        ``surface_force``: force on the running surface at each axle (per rail with track,
-        per axle without) (n_axles, S); ``shapes``: running-surface mode shapes at the axles.
-        """
-        S = self.S
-        b = self.span_dofs
-        yb = y[b]
-        if self.has_track:
-            r, s = self.rail_dofs, self.slab_dofs
-            rail_f = self.dst(y[r].reshape(self.n_r, 2 * S)).reshape(self.n_f, 2, S)
-            slab_f = (self.slab_at_fastener @ y[s].reshape(-1, 2 * S)).reshape(self.n_f, 2, S)
-            rel = rail_f - slab_f
-            pad = self.kp * rel[:, 0] + self.cp * rel[:, 1]  # F_rsz (eq. 12), compression positive
-            out[r] = self.rail_scale * (shapes.T @ surface_force - self.project(pad)) - self.rail_om2 * y[r, 0]
-            lay_rel = (self.slab_at_support @ y[s].reshape(-1, 2 * S)).reshape(self.n_sup, 2, S)
-            lay_rel -= (self.span_at_support @ yb.reshape(-1, 2 * S)).reshape(self.n_sup, 2, S)
-            layer = self.kl * lay_rel[:, 0] + self.cl * lay_rel[:, 1]  # F_sbz (eq. 12)
-            out[s] = self.slab_scale * (2 * (self.slab_at_fastener_T @ pad) - self.slab_at_support_T @ layer) \
-                - self.slab_om2 * y[s, 0]
-            span_force = self.span_at_support_T @ layer
-        else:
-            span_force = shapes.T @ surface_force
-        out[b] = self.span_scale * span_force - self.span_2zw * yb[:, 1] - self.span_om2 * yb[:, 0]
 
     def surface_force_scale(self) -> float:
         """Force on the modelled running surface per wheel force F_wrz: one rail, or the whole deck."""
