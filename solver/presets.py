@@ -89,12 +89,23 @@ def hslm_case(number: int, spans: int = 5) -> Case:
                 bridges=[Span() for _ in range(spans)])
 
 
-BUILTIN_CASES = {"paper": paper_case, "paper-smooth": lambda: paper_case(irregularity=False),
+def small_case() -> Case:
+    """A quick case for tests and demos: 2 paper cars over 2 paper spans on slab track, short approach."""
+    base = paper_case()
+    return base.model_copy(update={
+        "name": "small: 2 cars over 2 x 32.5 m spans",
+        "train": paper_train(2),
+        "bridges": [Span() for _ in range(2)],
+        "settings": base.settings.model_copy(update={"approach_length": 10.0, "exit_length": 5.0, "rail_end_margin": 5.0}),
+    })
+
+
+BUILTIN_CASES = {"paper": paper_case, "paper-smooth": lambda: paper_case(irregularity=False), "small": small_case,
                  **{f"hslm-a{i}": (lambda i=i: hslm_case(i)) for i in HSLM_A}}
 
 
 def builtin_case(name: str) -> Case:
-    """A built-in case by name: ``paper``, ``paper-smooth``, ``hslm-a1`` … ``hslm-a10``."""
+    """A built-in case by name: ``paper``, ``paper-smooth``, ``small``, ``hslm-a1`` … ``hslm-a10``."""
     try:
         return BUILTIN_CASES[name.lower()]()
     except KeyError:
