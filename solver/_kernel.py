@@ -1,12 +1,11 @@
 """Compiled inner loop of a passage: Zhai steps (eqs 14–16) over the coupled system (eqs 1–12).
 
-Everything per step runs inside one numba function: wheel–rail contact, the DST-I rail
-coupling (scipy.fft inside numba via rocket-fft), sparse slab and layer products, vehicle
-equations, running maxima and decimated records. `passage.py` prepares the arrays; the
-reference (plain NumPy) right-hand side in `system.py`/`vehicles.py` is what the tests
-compare this kernel against.
-
-Arrays: displacement X, velocity V, accelerations A, previous A as (n_dof, S).
+Everything per step runs inside numba: wheel–rail contact, the DST-I rail coupling
+(scipy.fft inside numba via rocket-fft, batched over samples), the slab and layer
+couplings, vehicle equations, running maxima and decimated records. `passage.py`
+prepares the arrays. Sample-major layout: X, V, A, Ap are (S, n_dof) so every inner
+loop runs over contiguous DOFs; the running-surface shapes (n_surface_modes, n_axles)
+are shared by the batch because all samples run at one speed.
 """
 
 from __future__ import annotations
@@ -16,9 +15,12 @@ import numpy as np
 import scipy.fft
 
 STATUS_DONE, STATUS_BLOWUP = 0, -1
+_RENORMALISE_EVERY = 2000  # steps between exact recomputations of the rotated rail shapes
+
+jit = nb.njit(cache=True, fastmath=True)
 
 
-@nb.njit(cache=True, fastmath=True)
+@jit
 def _profile(prof_x0, prof_dx, prof_z, x):
     """Linear interpolation of the irregularity and its slope; zero outside the grid."""
     n = prof_z.size
@@ -29,301 +31,288 @@ def _profile(prof_x0, prof_dx, prof_z, x):
         return 0.0, 0.0
     i = int(u)
     w = u - i
-    slope = (prof_z[i + 1] - prof_z[i]) / prof_dx
-    return prof_z[i] + w * (prof_z[i + 1] - prof_z[i]), slope
+    return prof_z[i] + w * (prof_z[i + 1] - prof_z[i]), (prof_z[i + 1] - prof_z[i]) / prof_dx
 
 
-@nb.njit(cache=True, fastmath=True)
-def _shapes(t, speed, axle_x0, has_track, rail_length, n_surf, kl, span_start, span_len, span_off, sh, sl):
-    """Mode shapes and slopes of the running surface at the axles (exact sines)."""
-    n_ax = axle_x0.size
+@jit
+def set_shapes(t, speed, axle_x0, has_track, rail_length, kl, span_start, span_len, span_off, shT, slT, ph_re, ph_im):
+    """Exact mode shapes and slopes of the running surface at the axles, (n_surf, n_ax)."""
+    n_surf, n_ax = shT.shape
+    shT[:, :] = 0.0
+    slT[:, :] = 0.0
     for a in range(n_ax):
         x = axle_x0[a] + speed * t
-        for k in range(n_surf):
-            sh[a, k] = 0.0
-            sl[a, k] = 0.0
         if has_track:
-            if x > 0.0 and x < rail_length:
-                for k in range(n_surf):
-                    sh[a, k] = np.sin(kl[k] * x)
-                    sl[a, k] = kl[k] * np.cos(kl[k] * x)
+            inside = x > 0.0 and x < rail_length
+            for k in range(n_surf):
+                c = np.cos(kl[k] * x)
+                s = np.sin(kl[k] * x)
+                ph_re[k, a] = c
+                ph_im[k, a] = s
+                if inside:
+                    shT[k, a] = s
+                    slT[k, a] = kl[k] * c
         else:
             for j in range(span_start.size):
                 xi = x - span_start[j]
                 if xi >= 0.0 and xi <= span_len[j]:
                     for k in range(span_off[j], span_off[j + 1]):
                         kk = (k - span_off[j] + 1) * np.pi / span_len[j]
-                        sh[a, k] = np.sin(kk * xi)
-                        sl[a, k] = kk * np.cos(kk * xi)
+                        shT[k, a] = np.sin(kk * xi)
+                        slT[k, a] = kk * np.cos(kk * xi)
 
 
-@nb.njit(cache=True, fastmath=True)
-def _rotate(ph_re, ph_im, rot_re, rot_im, sh, sl, kl, inside):
+@jit
+def _rotate(t, speed, axle_x0, rail_length, kl, ph_re, ph_im, rot_re, rot_im, shT, slT):
     """Advance the rail shapes by one step: e^{ik(x+vΔt)} = e^{ikx} e^{ikvΔt}."""
-    n_ax, n = ph_re.shape
+    n, n_ax = ph_re.shape
+    for k in range(n):
+        rr, ri, kk = rot_re[k], rot_im[k], kl[k]
+        for a in range(n_ax):
+            re = ph_re[k, a] * rr - ph_im[k, a] * ri
+            im = ph_re[k, a] * ri + ph_im[k, a] * rr
+            ph_re[k, a] = re
+            ph_im[k, a] = im
+            shT[k, a] = im
+            slT[k, a] = kk * re
     for a in range(n_ax):
-        for k in range(n):
-            re = ph_re[a, k] * rot_re[k] - ph_im[a, k] * rot_im[k]
-            im = ph_re[a, k] * rot_im[k] + ph_im[a, k] * rot_re[k]
-            ph_re[a, k] = re
-            ph_im[a, k] = im
-            if inside[a]:
-                sh[a, k] = im
-                sl[a, k] = kl[k] * re
-            else:
-                sh[a, k] = 0.0
-                sl[a, k] = 0.0
+        x = axle_x0[a] + speed * t
+        if not (x > 0.0 and x < rail_length):
+            for k in range(n):
+                shT[k, a] = 0.0
+                slT[k, a] = 0.0
 
 
-@nb.njit(cache=True, fastmath=True)
+@jit
 def rhs(t, X, V, A, P, sv, ip, fp, arr):
-    """Accelerations A (n, S) and wheel forces P (n_ax, S) at time t for state X, V."""
+    """Accelerations A (S, n) and wheel forces P (S, n_ax) at time t for state X, V."""
     (surf0, n_surf, n_r, n_f, slab0, slab1, span0, span1, has_track, model, allow_sep, massless,
      n_ax) = ip[0], ip[1], ip[2], ip[3], ip[4], ip[5], ip[6], ip[7], ip[8], ip[9], ip[10], ip[11], ip[12]
     speed, k_lin, surf_scale, prof_x0, prof_dx = fp[0], fp[1], fp[2], fp[3], fp[4]
-    (sh, sl, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
+    (shT, slT, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
      rail_om2, rail_scale, kp, cp, f_slab, f_shape, sup_slab, sup_shape, sup_span, sup_span_off, sup_span_n,
-     sup_span_shape,
-     kl_sup, cl_sup, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
-     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux) = arr
-    S = X.shape[1]
-    # ---- running surface under the axles and contact forces (eq. 12)
+     sup_span_shape, kl_sup, cl_sup, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
+     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux, z0, z0s) = arr
+    S = X.shape[0]
+    n_s = f_shape.shape[1]
     for a in range(n_ax):
-        x = axle_x0[a] + speed * t
-        z0, z0s = _profile(prof_x0, prof_dx, prof_z, x)
-        for s in range(S):
-            u = z0
-            for k in range(n_surf):
-                u += sh[a, k] * X[surf0 + k, s]
-            sv[a, s] = u
+        z0[a], z0s[a] = _profile(prof_x0, prof_dx, prof_z, axle_x0[a] + speed * t)
+    for s in range(S):
+        Xs, Vs, As, Ps, us = X[s], V[s], A[s], P[s], sv[s]
+        # ---- running surface under the axles and contact forces (eq. 12)
+        for a in range(n_ax):
+            us[a] = z0[a]
+        for k in range(n_surf):
+            xk = Xs[surf0 + k]
+            for a in range(n_ax):
+                us[a] += shT[k, a] * xk
+        for a in range(n_ax):
             d = wheel_dof[a]
             if d >= 0:
-                delta = X[d, s] - u
+                delta = Xs[d] - us[a]
                 if model == 0:
                     if delta > 0.0:
-                        P[a, s] = (delta / g_hertz[a]) ** 1.5
+                        Ps[a] = (delta / g_hertz[a]) ** 1.5
                     elif allow_sep:
-                        P[a, s] = 0.0
+                        Ps[a] = 0.0
                     else:
-                        P[a, s] = -((-delta / g_hertz[a]) ** 1.5)
+                        Ps[a] = -((-delta / g_hertz[a]) ** 1.5)
                 else:
                     f = k_lin * delta
-                    P[a, s] = f if (f > 0.0 or not allow_sep) else 0.0
-    for m in range(mov_axles.size):
-        for s in range(S):
-            P[mov_axles[m], s] = 0.5 * mov_load[m, s]
-    if massless:
-        for m in range(sm_axles.size):
-            a = sm_axles[m]
-            x = axle_x0[a] + speed * t
-            z0, z0s = _profile(prof_x0, prof_dx, prof_z, x)
-            d = sm_dof0[m]
-            for s in range(S):
-                ud = speed * z0s
+                    Ps[a] = f if (f > 0.0 or not allow_sep) else 0.0
+        for m in range(mov_axles.size):
+            Ps[mov_axles[m]] = 0.5 * mov_load[s, m]
+        if massless:  # rigid contact: massless follower, F = (P_static + suspension force) / 2
+            for m in range(sm_axles.size):
+                a = sm_axles[m]
+                d = sm_dof0[m]
+                ud = speed * z0s[a]
                 for k in range(n_surf):
-                    ud += sh[a, k] * V[surf0 + k, s] + speed * sl[a, k] * X[surf0 + k, s]
-                fs = sm_par[2, m, s] * (X[d, s] - sv[a, s]) + sm_par[3, m, s] * (V[d, s] - ud)
-                P[a, s] = 0.5 * (sm_par[4, m, s] + fs)
-                A[d, s] = -fs / sm_par[0, m, s]
-    # ---- structure (eqs 5, 9, 10)
+                    ud += shT[k, a] * Vs[surf0 + k] + speed * slT[k, a] * Xs[surf0 + k]
+                fs = sm_par[s, m, 2] * (Xs[d] - us[a]) + sm_par[s, m, 3] * (Vs[d] - ud)
+                Ps[a] = 0.5 * (sm_par[s, m, 4] + fs)
+                As[d] = -fs / sm_par[s, m, 0]
+        if has_track:  # k_p η + c_p η̇ of the rail modes, zero-padded to N_f for the DST
+            wa = w_aux[s]
+            for k in range(n_r):
+                wa[k] = kp[s] * Xs[k] + cp[s] * Vs[k]
+            for k in range(n_r, n_f):
+                wa[k] = 0.0
     if has_track:
-        # rail at the fasteners: Σ_k η_k sin(πki/(N_f+1)), weighted k_p η + c_p η̇
-        for i in range(n_f):
-            for s in range(S):
-                w_aux[i, s] = 0.0
-        for k in range(n_r):
-            for s in range(S):
-                w_aux[k, s] = kp[s] * X[k, s] + cp[s] * V[k, s]
-        w_pad[:, :] = scipy.fft.dst(w_aux, type=1, axis=0)
-        n_s = f_shape.shape[1]
-        for i in range(n_f):  # F_rsz = k_p (Z_r - Z_s) + c_p (Ż_r - Ż_s) at each fastener (eq. 12)
-            j0 = slab0 + f_slab[i] * n_s
-            for s in range(S):
+        # rail at the fasteners: Σ_k a_k sin(πki/(N_f+1)) = DST-I / 2
+        w_pad[:, :] = scipy.fft.dst(w_aux, type=1, axis=1)
+        for s in range(S):
+            Xs, Vs, wp = X[s], V[s], w_pad[s]
+            for i in range(n_f):  # F_rsz = k_p (Z_r − Z_s) + c_p (Ż_r − Ż_s) (eq. 12)
+                j0 = slab0 + f_slab[i] * n_s
                 ud = 0.0
                 uv = 0.0
                 for m in range(n_s):
-                    ud += f_shape[i, m] * X[j0 + m, s]
-                    uv += f_shape[i, m] * V[j0 + m, s]
-                w_pad[i, s] = 0.5 * w_pad[i, s] - kp[s] * ud - cp[s] * uv
-        w_aux[:, :] = scipy.fft.dst(w_pad, type=1, axis=0)
-        for k in range(n_r):
-            for s in range(S):
-                A[k, s] = -0.5 * w_aux[k, s]
-        for a in range(n_ax):
-            for k in range(n_r):
-                c = surf_scale * sh[a, k]
-                for s in range(S):
-                    A[k, s] += c * P[a, s]
-        for k in range(n_r):
-            for s in range(S):
-                A[k, s] = rail_scale[s] * A[k, s] - rail_om2[k, s] * X[k, s]
-        As = A[slab0:slab1]
-        Ab = A[span0:span1]
-        As[:, :] = 0.0
-        Ab[:, :] = 0.0
-        for i in range(n_f):  # two rails load each slab (eq. 6)
-            j0 = f_slab[i] * n_s
-            for m in range(n_s):
-                c = 2.0 * f_shape[i, m]
-                for s in range(S):
-                    As[j0 + m, s] += c * w_pad[i, s]
-        for p in range(sup_slab.size):  # F_sbz between slab and span or subgrade (eq. 12)
-            j0 = sup_slab[p] * n_s
-            b = sup_span[p]
-            o = sup_span_off[p]
-            n_b = sup_span_n[p]
-            for s in range(S):
+                    ud += f_shape[i, m] * Xs[j0 + m]
+                    uv += f_shape[i, m] * Vs[j0 + m]
+                wp[i] = 0.5 * wp[i] - kp[s] * ud - cp[s] * uv
+        w_aux[:, :] = scipy.fft.dst(w_pad, type=1, axis=1)
+    for s in range(S):
+        Xs, Vs, As, Ps = X[s], V[s], A[s], P[s]
+        if has_track:
+            wa, wp = w_aux[s], w_pad[s]
+            rs = rail_scale[s]
+            for k in range(n_r):  # eq. (5)
+                g = 0.0
+                for a in range(n_ax):
+                    g += shT[k, a] * Ps[a]
+                As[k] = rs * (surf_scale * g - 0.5 * wa[k]) - rail_om2[s, k] * Xs[k]
+            for j in range(slab0, span1):
+                As[j] = 0.0
+            for i in range(n_f):  # two rails load each slab (eq. 6)
+                j0 = slab0 + f_slab[i] * n_s
+                f2 = 2.0 * wp[i]
+                for m in range(n_s):
+                    As[j0 + m] += f_shape[i, m] * f2
+            for p in range(sup_slab.size):  # F_sbz between slab and span or subgrade (eq. 12)
+                j0 = slab0 + sup_slab[p] * n_s
+                b = sup_span[p]
+                o = span0 + sup_span_off[p]
+                n_b = sup_span_n[p]
                 d = 0.0
                 v = 0.0
                 for m in range(n_s):
-                    d += sup_shape[p, m] * X[slab0 + j0 + m, s]
-                    v += sup_shape[p, m] * V[slab0 + j0 + m, s]
+                    d += sup_shape[p, m] * Xs[j0 + m]
+                    v += sup_shape[p, m] * Vs[j0 + m]
                 if b >= 0:
                     for m in range(n_b):
-                        d -= sup_span_shape[p, m] * X[span0 + o + m, s]
-                        v -= sup_span_shape[p, m] * V[span0 + o + m, s]
-                f = kl_sup[p, s] * d + cl_sup[p, s] * v
+                        d -= sup_span_shape[p, m] * Xs[o + m]
+                        v -= sup_span_shape[p, m] * Vs[o + m]
+                f = kl_sup[s, p] * d + cl_sup[s, p] * v
                 for m in range(n_s):
-                    As[j0 + m, s] -= sup_shape[p, m] * f
+                    As[j0 + m] -= sup_shape[p, m] * f
                 if b >= 0:
                     for m in range(n_b):
-                        Ab[o + m, s] += sup_span_shape[p, m] * f
-        for j in range(slab1 - slab0):
-            for s in range(S):
-                As[j, s] = slab_scale[s] * As[j, s] - slab_om2[j, s] * X[slab0 + j, s]
-    else:
-        Ab = A[span0:span1]
-        for j in range(span1 - span0):
-            for s in range(S):
+                        As[o + m] += sup_span_shape[p, m] * f
+            ss = slab_scale[s]
+            for j in range(slab1 - slab0):  # eq. (9)
+                As[slab0 + j] = ss * As[slab0 + j] - slab_om2[s, j] * Xs[slab0 + j]
+        else:
+            for j in range(span1 - span0):
                 g = 0.0
                 for a in range(n_ax):
-                    g += sh[a, j] * P[a, s]
-                Ab[j, s] = surf_scale * g
-    for j in range(span1 - span0):
-        for s in range(S):
-            Ab[j, s] = span_scale[j, s] * Ab[j, s] - span_2zw[j, s] * V[span0 + j, s] - span_om2[j, s] * X[span0 + j, s]
-    # ---- 10-DOF cars (eqs 1–2); ten_par rows: mc jc mt jt mw k1 c1 k2 c2 lc lt P0
-    for c in range(ten_dof0.size):
-        d0 = ten_dof0[c]
-        for s in range(S):
-            mc, jc, mt, jt, mw = ten_par[0, c, s], ten_par[1, c, s], ten_par[2, c, s], ten_par[3, c, s], ten_par[4, c, s]
-            k1, c1, k2, c2 = ten_par[5, c, s], ten_par[6, c, s], ten_par[7, c, s], ten_par[8, c, s]
-            lc, lt, p0 = ten_par[9, c, s], ten_par[10, c, s], ten_par[11, c, s]
-            zc, bc, vzc, vbc = X[d0, s], X[d0 + 1, s], V[d0, s], V[d0 + 1, s]
-            f2f = 2.0 * (k2 * (zc - lc * bc - X[d0 + 2, s]) + c2 * (vzc - lc * vbc - V[d0 + 2, s]))
-            f2r = 2.0 * (k2 * (zc + lc * bc - X[d0 + 4, s]) + c2 * (vzc + lc * vbc - V[d0 + 4, s]))
-            A[d0, s] = -(f2f + f2r) / mc
-            A[d0 + 1, s] = lc * (f2f - f2r) / jc
+                    g += shT[span0 - surf0 + j, a] * Ps[a]
+                As[span0 + j] = surf_scale * g
+        for j in range(span1 - span0):  # eq. (10)
+            q = span0 + j
+            As[q] = span_scale[s, j] * As[q] - span_2zw[s, j] * Vs[q] - span_om2[s, j] * Xs[q]
+        # ---- 10-DOF cars (eqs 1–2); ten_par[s, car]: mc jc mt jt mw k1 c1 k2 c2 lc lt P0
+        for c in range(ten_dof0.size):
+            d0 = ten_dof0[c]
+            pr = ten_par[s, c]
+            mc, jc, mt, jt, mw = pr[0], pr[1], pr[2], pr[3], pr[4]
+            k1, c1, k2, c2, lc, lt, p0 = pr[5], pr[6], pr[7], pr[8], pr[9], pr[10], pr[11]
+            zc, bc, vzc, vbc = Xs[d0], Xs[d0 + 1], Vs[d0], Vs[d0 + 1]
+            f2f = 2.0 * (k2 * (zc - lc * bc - Xs[d0 + 2]) + c2 * (vzc - lc * vbc - Vs[d0 + 2]))
+            f2r = 2.0 * (k2 * (zc + lc * bc - Xs[d0 + 4]) + c2 * (vzc + lc * vbc - Vs[d0 + 4]))
+            As[d0] = -(f2f + f2r) / mc
+            As[d0 + 1] = lc * (f2f - f2r) / jc
             for b in range(2):
                 f2 = f2f if b == 0 else f2r
-                zt, bt = X[d0 + 2 + 2 * b, s], X[d0 + 3 + 2 * b, s]
-                vzt, vbt = V[d0 + 2 + 2 * b, s], V[d0 + 3 + 2 * b, s]
-                fsum, fmom = 0.0, 0.0
+                zt, bt = Xs[d0 + 2 + 2 * b], Xs[d0 + 3 + 2 * b]
+                vzt, vbt = Vs[d0 + 2 + 2 * b], Vs[d0 + 3 + 2 * b]
+                fsum = 0.0
+                fmom = 0.0
                 for w in range(2):
                     sg = -1.0 if w == 0 else 1.0
                     wd = d0 + 6 + 2 * b + w
-                    f1 = 2.0 * (k1 * (zt + sg * lt * bt - X[wd, s]) + c1 * (vzt + sg * lt * vbt - V[wd, s]))
+                    f1 = 2.0 * (k1 * (zt + sg * lt * bt - Xs[wd]) + c1 * (vzt + sg * lt * vbt - Vs[wd]))
                     fsum += f1
-                    fmom += -sg * f1
-                    A[wd, s] = (f1 + p0 - 2.0 * P[ten_axles[c, 2 * b + w], s]) / mw
-                A[d0 + 2 + 2 * b, s] = (f2 - fsum) / mt
-                A[d0 + 3 + 2 * b, s] = lt * fmom / jt
-    # ---- sprung masses with an unsprung mass; sm_par rows: ms mu k c P_static
-    if not massless:
-        for m in range(sm_dof0.size):
-            d = sm_dof0[m]
-            for s in range(S):
-                fs = sm_par[2, m, s] * (X[d, s] - X[d + 1, s]) + sm_par[3, m, s] * (V[d, s] - V[d + 1, s])
-                A[d, s] = -fs / sm_par[0, m, s]
-                A[d + 1, s] = (fs + sm_par[4, m, s] - 2.0 * P[sm_axles[m], s]) / sm_par[1, m, s]
+                    fmom -= sg * f1
+                    As[wd] = (f1 + p0 - 2.0 * Ps[ten_axles[c, 2 * b + w]]) / mw
+                As[d0 + 2 + 2 * b] = (f2 - fsum) / mt
+                As[d0 + 3 + 2 * b] = lt * fmom / jt
+        # ---- sprung masses with an unsprung mass; sm_par[s, m]: ms mu k c P_static
+        if not massless:
+            for m in range(sm_dof0.size):
+                d = sm_dof0[m]
+                pr = sm_par[s, m]
+                fs = pr[2] * (Xs[d] - Xs[d + 1]) + pr[3] * (Vs[d] - Vs[d + 1])
+                As[d] = -fs / pr[0]
+                As[d + 1] = (fs + pr[4] - 2.0 * Ps[sm_axles[m]]) / pr[1]
 
 
-@nb.njit(cache=True, fastmath=True)
-def observe(step, X, A, P, ip, arr_obs, rec_d, rec_a, rec_c, rec_p, mx_d, mx_a, mx_c, mn_p, mx_p, decimation):
+@jit
+def observe(step, X, A, P, span0, mid, ten_dof0, half_len, recs, decimation):
     """Running maxima at every step; records every `decimation` steps."""
-    span0 = ip[6]
-    mid, ten_dof0, half_len = arr_obs
+    rec_d, rec_a, rec_c, rec_p, mx_d, mx_a, mx_c, mn_p, mx_p = recs
     n_sp, n_b = mid.shape
-    S = X.shape[1]
+    S = X.shape[0]
     rec = step % decimation == 0
     i = step // decimation
-    for j in range(n_sp):
-        for s in range(S):
-            d, acc = 0.0, 0.0
+    for s in range(S):
+        for j in range(n_sp):
+            d = 0.0
+            acc = 0.0
             for k in range(n_b):
-                d += mid[j, k] * X[span0 + k, s]
-                acc += mid[j, k] * A[span0 + k, s]
-            if abs(d) > mx_d[j, s]:
-                mx_d[j, s] = abs(d)
-            if abs(acc) > mx_a[j, s]:
-                mx_a[j, s] = abs(acc)
+                d += mid[j, k] * X[s, span0 + k]
+                acc += mid[j, k] * A[s, span0 + k]
+            mx_d[j, s] = max(mx_d[j, s], abs(d))
+            mx_a[j, s] = max(mx_a[j, s], abs(acc))
             if rec:
                 rec_d[j, s, i] = d
                 rec_a[j, s, i] = acc
-    for c in range(ten_dof0.size):
-        d0 = ten_dof0[c]
-        for s in range(S):
-            front = A[d0, s] + half_len[c, s] * A[d0 + 1, s]
-            rear = A[d0, s] - half_len[c, s] * A[d0 + 1, s]
+        for c in range(ten_dof0.size):
+            d0 = ten_dof0[c]
+            front = A[s, d0] + half_len[s, c] * A[s, d0 + 1]
+            rear = A[s, d0] - half_len[s, c] * A[s, d0 + 1]
             av = front if abs(front) >= abs(rear) else rear
-            if abs(av) > mx_c[c, s]:
-                mx_c[c, s] = abs(av)
+            mx_c[c, s] = max(mx_c[c, s], abs(av))
             if rec:
                 rec_c[c, s, i] = av
-    for a in range(P.shape[0]):
-        for s in range(S):
-            if P[a, s] < mn_p[a, s]:
-                mn_p[a, s] = P[a, s]
-            if P[a, s] > mx_p[a, s]:
-                mx_p[a, s] = P[a, s]
+        for a in range(P.shape[1]):
+            mn_p[a, s] = min(mn_p[a, s], P[s, a])
+            mx_p[a, s] = max(mx_p[a, s], P[s, a])
             if rec:
-                rec_p[a, s, i] = P[a, s]
+                rec_p[a, s, i] = P[s, a]
 
 
-@nb.njit(cache=True, fastmath=True)
-def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, rot, arr_obs, recs, decimation):
-    """Zhai steps n0+1 … n1 (eq. 16; eq. 15 when n0 = 0). Returns (status, last step)."""
-    ph_re, ph_im, rot_re, rot_im, kl, axle_x0, rail_length, span_start, span_len, span_off = rot
-    sh, sl = arr[0], arr[1]
-    has_track = ip[8]
+@jit
+def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo, obs, recs, decimation):
+    """Zhai steps n0+1 … n1 (eq. 16; eq. 15 when the caller set Ap = A at n0 = 0).
+
+    Returns (status, last step); STATUS_BLOWUP when a displacement is non-finite or
+    exceeds ``blowup`` [m].
+    """
+    ph_re, ph_im, rot_re, rot_im, kl, axle_x0, rail_length, span_start, span_len, span_off = geo
+    mid, ten_dof0, half_len = obs
+    shT, slT = arr[0], arr[1]
+    has_track = ip[8] == 1
+    span0 = ip[6]
     speed = fp[0]
-    rec_d, rec_a, rec_c, rec_p, mx_d, mx_a, mx_c, mn_p, mx_p = recs
-    n, S = X.shape
+    S, n = X.shape
     cx0, cx1 = (0.5 + psi) * dt * dt, psi * dt * dt
     cv0, cv1 = (1.0 + phi) * dt, phi * dt
-    inside = np.empty(axle_x0.size, dtype=np.bool_)
     for step in range(n0 + 1, n1 + 1):
-        for j in range(n):
-            for s in range(S):
-                X[j, s] += dt * V[j, s] + cx0 * A[j, s] - cx1 * Ap[j, s]
-                V[j, s] += cv0 * A[j, s] - cv1 * Ap[j, s]
-                Ap[j, s] = A[j, s]
+        for s in range(S):
+            for j in range(n):
+                a, ap = A[s, j], Ap[s, j]
+                X[s, j] += dt * V[s, j] + cx0 * a - cx1 * ap
+                V[s, j] += cv0 * a - cv1 * ap
+                Ap[s, j] = a
         t = step * dt
-        if has_track and step % 2000 != 0:
-            for a in range(axle_x0.size):
-                x = axle_x0[a] + speed * t
-                inside[a] = x > 0.0 and x < rail_length
-            _rotate(ph_re, ph_im, rot_re, rot_im, sh, sl, kl, inside)
+        if has_track and step % _RENORMALISE_EVERY != 0:
+            _rotate(t, speed, axle_x0, rail_length, kl, ph_re, ph_im, rot_re, rot_im, shT, slT)
         else:
-            _shapes(t, speed, axle_x0, has_track, rail_length, sh.shape[1], kl, span_start, span_len, span_off, sh, sl)
-            if has_track:
-                for a in range(axle_x0.size):
-                    x = axle_x0[a] + speed * t
-                    for k in range(kl.size):
-                        ph_re[a, k] = np.cos(kl[k] * x)
-                        ph_im[a, k] = np.sin(kl[k] * x)
+            set_shapes(t, speed, axle_x0, has_track, rail_length, kl, span_start, span_len, span_off, shT, slT,
+                       ph_re, ph_im)
         rhs(t, X, V, A, P, sv, ip, fp, arr)
-        observe(step, X, A, P, ip, arr_obs, rec_d, rec_a, rec_c, rec_p, mx_d, mx_a, mx_c, mn_p, mx_p, decimation)
+        observe(step, X, A, P, span0, mid, ten_dof0, half_len, recs, decimation)
         if step % 200 == 0 or step == n1:
             peak = 0.0
-            ok = True
-            for j in range(n):
-                for s in range(S):
-                    v = X[j, s]
-                    if not np.isfinite(v) or not np.isfinite(A[j, s]):
-                        ok = False
+            finite = True
+            for s in range(S):
+                for j in range(n):
+                    v = X[s, j]
+                    if not (np.isfinite(v) and np.isfinite(A[s, j])):
+                        finite = False
                     elif abs(v) > peak:
                         peak = abs(v)
-            if not ok or peak > blowup:
+            if not finite or peak > blowup:
                 return STATUS_BLOWUP, step
     return STATUS_DONE, n1

@@ -64,16 +64,19 @@ class Passage:
         self.dt = s.dt
         self.n_steps = int(math.ceil(sysm.duration / self.dt))
         self.decimation = s.output_decimation
+        self.profile = profile
         S = sysm.S
         self.surface = sysm.rail_dofs if sysm.has_track else sysm.span_dofs
         n_surf = self.surface.stop - self.surface.start
         n_ax = sysm.n_axles
         lay = sysm.layout
         self.kl = np.pi * np.arange(1, sysm.n_r + 1) / lay.rail_length if sysm.has_track else np.zeros(0)
-        self.sh = np.zeros((n_ax, n_surf))
-        self.sl = np.zeros((n_ax, n_surf))
-        self.P = np.zeros((n_ax, S))
-        self.sv = np.zeros((n_ax, S))
+        self.shT = np.zeros((n_surf, n_ax))  # running-surface mode shapes at the axles (shared by the batch)
+        self.slT = np.zeros((n_surf, n_ax))
+        self.ph_re = np.zeros((self.kl.size, n_ax))
+        self.ph_im = np.zeros((self.kl.size, n_ax))
+        self.P = np.zeros((S, n_ax))
+        sv = np.zeros((S, n_ax))
         axle_x0 = lay.axle_x(0.0).astype(np.float64)
         if profile is not None:
             prof = (float(profile.x[0]), float(profile.dx), np.ascontiguousarray(profile.z, dtype=np.float64))
@@ -86,61 +89,54 @@ class Passage:
                             0 if law.model == "hertz" else 1, int(law.allow_separation), int(massless), n_ax], np.int64)
         self.fp = np.array([sysm.speed, law.stiffness, sysm.surface_force_scale(), prof[0], prof[1]])
         z = lambda *shape: np.zeros(shape)  # noqa: E731
+        i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+        f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
+        by_sample = lambda a: f64(np.asarray(a).T)  # noqa: E731  system arrays are (n, S)
+        e = np.zeros(0, np.int64)
         if sysm.has_track:
-            i64 = lambda a: np.asarray(a, dtype=np.int64)  # noqa: E731
-            track = (sysm.rail_om2, sysm.rail_scale, sysm.kp, sysm.cp, i64(lay.fastener_slab), sysm.fastener_shape,
-                     i64(sysm.support_slab), sysm.support_shape, i64(sysm.support_span), i64(sysm.support_span_offset),
-                     i64(sysm.support_span_modes), sysm.support_span_shape, sysm.kl, sysm.cl, sysm.slab_om2,
-                     sysm.slab_scale)
+            track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp), i64(lay.fastener_slab),
+                     f64(sysm.fastener_shape), i64(sysm.support_slab), f64(sysm.support_shape), i64(sysm.support_span),
+                     i64(sysm.support_span_offset), i64(sysm.support_span_modes), f64(sysm.support_span_shape),
+                     by_sample(sysm.kl), by_sample(sysm.cl), by_sample(sysm.slab_om2), f64(sysm.slab_scale))
         else:
-            e = np.zeros(0, np.int64)
-            track = (z(0, S), z(S), z(S), z(S), e, z(0, 1), e, z(0, 1), e, e, e, z(0, 1), z(0, S), z(0, S), z(0, S), z(S))
+            track = (z(S, 0), z(S), z(S), z(S), e, z(0, 1), e, z(0, 1), e, e, e, z(0, 1), z(S, 0), z(S, 0), z(S, 0), z(S))
         ten = sysm.ten
         if ten is not None:
-            ten_dof0 = sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids))
-            ten_axles = ten.axle_ids.astype(np.int64)
-            ten_par = np.stack([ten.mc, ten.jc, ten.mt, ten.jt, ten.mw, ten.k1, ten.c1, ten.k2, ten.c2, ten.lc, ten.lt,
-                                ten.static_axle_load])
-            half_len = ten.half_length
+            ten_dof0 = i64(sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids)))
+            ten_par = f64(np.stack([ten.mc, ten.jc, ten.mt, ten.jt, ten.mw, ten.k1, ten.c1, ten.k2, ten.c2, ten.lc,
+                                    ten.lt, ten.static_axle_load]).transpose(2, 1, 0))
+            ten_axles, half_len = i64(ten.axle_ids), by_sample(ten.half_length)
         else:
-            ten_dof0, ten_axles, ten_par, half_len = np.zeros(0, np.int64), np.zeros((0, 4), np.int64), z(12, 0, S), z(0, S)
+            ten_dof0, ten_axles, ten_par, half_len = e, np.zeros((0, 4), np.int64), z(S, 0, 12), z(S, 0)
         sm = sysm.sprung
         if sm is not None:
-            sm_dof0 = sysm.sprung_dofs.start + sm.dofs_per_vehicle * np.arange(len(sm.vehicle_ids))
-            sm_par = np.stack([sm.ms, sm.mu, sm.k, sm.c, sm.static_axle_load])
-            sm_axles = sm.axle_ids.astype(np.int64)
+            sm_dof0 = i64(sysm.sprung_dofs.start + sm.dofs_per_vehicle * np.arange(len(sm.vehicle_ids)))
+            sm_par = f64(np.stack([sm.ms, sm.mu, sm.k, sm.c, sm.static_axle_load]).transpose(2, 1, 0))
+            sm_axles = i64(sm.axle_ids)
         else:
-            sm_dof0, sm_par, sm_axles = np.zeros(0, np.int64), z(5, 0, S), np.zeros(0, np.int64)
+            sm_dof0, sm_par, sm_axles = e, z(S, 0, 5), e
         mov = sysm.moving
-        mov_axles = mov.axle_ids.astype(np.int64) if mov is not None else np.zeros(0, np.int64)
-        mov_load = mov.axle_load if mov is not None else z(0, S)
-        n_f = sysm.n_f
-        work = (z(n_f, S), z(n_f, S))
-        self.arr = (self.sh, self.sl, axle_x0, sysm.wheel_dof.astype(np.int64), np.ascontiguousarray(law.g[:, 0]),
-                    prof[2], mov_axles, mov_load, *track, sysm.span_om2, sysm.span_2zw, sysm.span_scale,
-                    ten_dof0.astype(np.int64), ten_axles, ten_par, sm_dof0.astype(np.int64), sm_axles, sm_par, *work)
-        self.arr = tuple(np.ascontiguousarray(a) if isinstance(a, np.ndarray) else a for a in self.arr)
-        self.arr_obs = (np.ascontiguousarray(sysm.midspan), ten_dof0.astype(np.int64), np.ascontiguousarray(half_len))
+        mov_axles = i64(mov.axle_ids) if mov is not None else e
+        mov_load = by_sample(mov.axle_load) if mov is not None else z(S, 0)
+        work = (z(S, sysm.n_f), z(S, sysm.n_f), z(n_ax), z(n_ax))
+        self.arr = (self.shT, self.slT, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]), prof[2], mov_axles, mov_load,
+                    *track, by_sample(sysm.span_om2), by_sample(sysm.span_2zw), by_sample(sysm.span_scale),
+                    ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)
+        self.sv = sv
+        self.obs = (f64(sysm.midspan), ten_dof0, half_len)
         rot = np.exp(1j * self.kl * sysm.speed * self.dt)
-        self.ph_re = np.zeros((n_ax, self.kl.size))
-        self.ph_im = np.zeros((n_ax, self.kl.size))
-        self.rot = (self.ph_re, self.ph_im, np.ascontiguousarray(rot.real), np.ascontiguousarray(rot.imag), self.kl,
-                    axle_x0, float(lay.rail_length), lay.span_start.astype(np.float64),
-                    lay.span_length.astype(np.float64), sysm.span_offsets.astype(np.int64))
-        self.profile = profile
+        self.geo = (self.ph_re, self.ph_im, f64(rot.real), f64(rot.imag), self.kl, axle_x0, float(lay.rail_length),
+                    f64(lay.span_start), f64(lay.span_length), i64(sysm.span_offsets))
         self._alloc_records()
 
     # -------------------------------------------------------------- pieces
     def _set_shapes(self, t: float) -> None:
-        _, _, _, _, kl, axle_x0, rail_length, span_start, span_len, span_off = self.rot
-        K._shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), rail_length, self.sh.shape[1], kl, span_start, span_len,
-                  span_off, self.sh, self.sl)
-        x = axle_x0 + self.sys.speed * t
-        self.ph_re[...] = np.cos(np.outer(x, kl))
-        self.ph_im[...] = np.sin(np.outer(x, kl))
+        _, _, _, _, kl, axle_x0, rail_length, span_start, span_len, span_off = self.geo
+        K.set_shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), rail_length, kl, span_start, span_len, span_off,
+                     self.shT, self.slT, self.ph_re, self.ph_im)
 
     def accelerations(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
-        """Right-hand side of the coupled system (the kernel's) at time t with the current shapes."""
+        """Right-hand side of the coupled system (the kernel's) at time t with the current shapes; X, V (S, n)."""
         A = np.zeros_like(X)
         K.rhs(t, np.ascontiguousarray(X), np.ascontiguousarray(V), A, self.P, self.sv, self.ip, self.fp, self.arr)
         return A
@@ -158,28 +154,26 @@ class Passage:
             max_carbody=np.zeros((n_cars, S)), min_wheel_force=np.full((sysm.n_axles, S), np.inf),
             max_wheel_force=np.full((sysm.n_axles, S), -np.inf))
 
-    def _observe(self, step: int, X: np.ndarray, A: np.ndarray) -> None:
+    def _recs(self) -> tuple:
         r = self.rec
-        K.observe(step, X, A, self.P, self.ip, self.arr_obs, r.midspan_displacement, r.midspan_acceleration,
-                  r.carbody_acceleration, r.wheel_force, r.max_abs_displacement, r.max_abs_acceleration, r.max_carbody,
-                  r.min_wheel_force, r.max_wheel_force, self.decimation)
+        return (r.midspan_displacement, r.midspan_acceleration, r.carbody_acceleration, r.wheel_force,
+                r.max_abs_displacement, r.max_abs_acceleration, r.max_carbody, r.min_wheel_force, r.max_wheel_force)
 
     # -------------------------------------------------------------- start
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Static equilibrium at t = 0: track under P0/2 per wheel, suspensions undeflected."""
+        """Static equilibrium at t = 0: track under P0/2 per wheel, suspensions undeflected; (S, n) each."""
         sysm = self.sys
         self._set_shapes(0.0)
+        sh = self.shT.T  # (n_axles, n_surface_modes)
         X = np.zeros((sysm.blocks.n, sysm.S))
-        n_struct = sysm.span_dofs.stop
-        X[:n_struct] = sysm.static_structure(self.sh)
+        X[:sysm.span_dofs.stop] = sysm.static_structure(sh)
         z0 = self.profile.at(sysm.axle_x(0.0))[:, None] if self.profile is not None else 0.0
-        surface = self.sh @ X[self.surface] + z0
+        surface = sh @ X[self.surface] + z0
         half = sysm.static_axle_load / 2
         comp = sysm.contact.static_compression(half) if sysm.contact.model != "rigid" else 0 * half
         if sysm.ten is not None:
             g = sysm.ten
-            wz = (surface + comp)[g.axle_ids]
-            X[sysm.ten_dofs] = g.static_state(wz).reshape(-1, sysm.S)
+            X[sysm.ten_dofs] = g.static_state((surface + comp)[g.axle_ids]).reshape(-1, sysm.S)
         if sysm.sprung is not None:
             g = sysm.sprung
             base = surface[g.axle_ids]
@@ -188,6 +182,7 @@ class Passage:
             else:
                 wz = base + comp[g.axle_ids]
                 X[sysm.sprung_dofs] = np.stack([wz, wz], axis=1).reshape(-1, sysm.S)
+        X = np.ascontiguousarray(X.T)
         return X, np.zeros_like(X)
 
     def highest_frequency(self, X0: np.ndarray, V0: np.ndarray, iterations: int = 80) -> float:
@@ -195,15 +190,14 @@ class Passage:
 
         Power iteration approaches |λ_max| from below; 3 % is added so the check errs safe.
         """
-        rng = np.random.default_rng(12345)
-        probe = rng.standard_normal(X0.shape)
+        probe = np.random.default_rng(12345).standard_normal(X0.shape)
         base = self.accelerations(0.0, X0, V0)
         eps = 1e-8
-        lam = np.zeros(X0.shape[1])
+        lam = np.zeros(X0.shape[0])
         for _ in range(iterations):
-            probe /= np.linalg.norm(probe, axis=0)
+            probe /= np.linalg.norm(probe, axis=1, keepdims=True)
             jac = (self.accelerations(0.0, X0 + eps * probe, V0) - base) / eps
-            lam = np.linalg.norm(jac, axis=0)
+            lam = np.linalg.norm(jac, axis=1)
             probe = jac
         self.accelerations(0.0, X0, V0)  # leave the wheel forces of the start state in self.P
         return float(np.sqrt(lam.max()) * 1.03)
@@ -211,6 +205,7 @@ class Passage:
     # -------------------------------------------------------------- run
     def run(self, should_stop: Callable[[int], bool] | None = None,
             progress: Callable[[int, int], None] | None = None) -> IntegrationResult:
+        """Integrate the passage in compiled blocks; progress and cancellation between blocks."""
         s = self.sys.case.settings
         X, V = self.initial_state()
         omega = self.highest_frequency(X, V)
@@ -218,16 +213,13 @@ class Passage:
         self._set_shapes(0.0)
         A = self.accelerations(0.0, X, V)
         Ap = A.copy()  # eq. (15): the first step has no A_{n-2} term
-        self._observe(0, X, A)
-        r = self.rec
-        recs = (r.midspan_displacement, r.midspan_acceleration, r.carbody_acceleration, r.wheel_force,
-                r.max_abs_displacement, r.max_abs_acceleration, r.max_carbody, r.min_wheel_force, r.max_wheel_force)
+        recs = self._recs()
+        K.observe(0, X, A, self.P, int(self.ip[6]), *self.obs, recs, self.decimation)
         n = 0
         while n < self.n_steps:
             n1 = min(n + BLOCK_STEPS, self.n_steps)
             status, last = K.run_steps(n, n1, self.dt, s.psi, s.phi, s.blowup_displacement, X, V, A, Ap, self.P,
-                                       self.sv, self.ip, self.fp, self.arr, self.rot, self.arr_obs, recs,
-                                       self.decimation)
+                                       self.sv, self.ip, self.fp, self.arr, self.geo, self.obs, recs, self.decimation)
             if status == K.STATUS_BLOWUP:
                 raise BlowUpError(f"the integration blew up at t = {last * self.dt:.4f} s (step {last}): "
                                   f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
