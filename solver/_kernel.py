@@ -90,9 +90,9 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
      n_ax) = ip[0], ip[1], ip[2], ip[3], ip[4], ip[5], ip[6], ip[7], ip[8], ip[9], ip[10], ip[11], ip[12]
     speed, k_lin, surf_scale, prof_x0, prof_dx = fp[0], fp[1], fp[2], fp[3], fp[4]
     (shT, slT, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
-     rail_om2, rail_scale, kp, cp, f_slab, f_shape, sup_slab, sup_shape, sup_span, sup_span_off, sup_span_n,
-     sup_span_shape, kl_sup, cl_sup, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
-     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux, z0, z0s) = arr
+     rail_om2, rail_scale, kp, cp, f_slab, f_shape, f_start, slab_span, slab_span_off, slab_span_n, span_off,
+     layer_ss, layer_sb, layer_bb, layer_k, layer_c, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
+     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux, z0, z0s, cq, cb) = arr
     S = X.shape[0]
     n_s = f_shape.shape[1]
     for a in range(n_ax):
@@ -143,14 +143,15 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
         w_pad[:, :] = scipy.fft.dst(w_aux, type=1, axis=1)
         for s in range(S):
             Xs, Vs, wp = X[s], V[s], w_pad[s]
+            ks, cs = kp[s], cp[s]
+            for j in range(slab1 - slab0):
+                cq[j] = ks * Xs[slab0 + j] + cs * Vs[slab0 + j]
             for i in range(n_f):  # F_rsz = k_p (Z_r − Z_s) + c_p (Ż_r − Ż_s) (eq. 12)
-                j0 = slab0 + f_slab[i] * n_s
-                ud = 0.0
-                uv = 0.0
+                j0 = f_slab[i] * n_s
+                u = 0.0
                 for m in range(n_s):
-                    ud += f_shape[i, m] * Xs[j0 + m]
-                    uv += f_shape[i, m] * Vs[j0 + m]
-                wp[i] = 0.5 * wp[i] - kp[s] * ud - cp[s] * uv
+                    u += f_shape[i, m] * cq[j0 + m]
+                wp[i] = 0.5 * wp[i] - u
         w_aux[:, :] = scipy.fft.dst(w_pad, type=1, axis=1)
     for s in range(S):
         Xs, Vs, As, Ps = X[s], V[s], A[s], P[s]
@@ -169,26 +170,38 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                 f2 = 2.0 * wp[i]
                 for m in range(n_s):
                     As[j0 + m] += f_shape[i, m] * f2
-            for p in range(sup_slab.size):  # F_sbz between slab and span or subgrade (eq. 12)
-                j0 = slab0 + sup_slab[p] * n_s
-                b = sup_span[p]
-                o = span0 + sup_span_off[p]
-                n_b = sup_span_n[p]
-                d = 0.0
-                v = 0.0
+            # F_sbz between slabs and spans or subgrade (eq. 12), aggregated per slab and span
+            lk, lc = layer_k[s], layer_c[s]
+            for j in range(slab1 - slab0):
+                cq[j] = lk * Xs[slab0 + j] + lc * Vs[slab0 + j]
+            for j in range(span1 - span0):
+                cb[j] = lk * Xs[span0 + j] + lc * Vs[span0 + j]
+            for sl in range(slab_span.size):
+                j0 = sl * n_s
                 for m in range(n_s):
-                    d += sup_shape[p, m] * Xs[j0 + m]
-                    v += sup_shape[p, m] * Vs[j0 + m]
-                if b >= 0:
-                    for m in range(n_b):
-                        d -= sup_span_shape[p, m] * Xs[o + m]
-                        v -= sup_span_shape[p, m] * Vs[o + m]
-                f = kl_sup[s, p] * d + cl_sup[s, p] * v
-                for m in range(n_s):
-                    As[j0 + m] -= sup_shape[p, m] * f
-                if b >= 0:
-                    for m in range(n_b):
-                        As[o + m] += sup_span_shape[p, m] * f
+                    f = 0.0
+                    for q in range(n_s):
+                        f += layer_ss[sl, m, q] * cq[j0 + q]
+                    As[slab0 + j0 + m] -= f
+                if slab_span[sl] >= 0:
+                    o = slab_span_off[sl]
+                    for m in range(n_s):
+                        f = 0.0
+                        for q in range(slab_span_n[sl]):
+                            f += layer_sb[sl, m, q] * cb[o + q]
+                        As[slab0 + j0 + m] += f
+                    for q in range(slab_span_n[sl]):
+                        f = 0.0
+                        for m in range(n_s):
+                            f += layer_sb[sl, m, q] * cq[j0 + m]
+                        As[span0 + o + q] += f
+            for b in range(span_off.size - 1):
+                o = span_off[b]
+                for m in range(span_off[b + 1] - o):
+                    f = 0.0
+                    for q in range(span_off[b + 1] - o):
+                        f += layer_bb[b, m, q] * cb[o + q]
+                    As[span0 + o + m] -= f
             ss = slab_scale[s]
             for j in range(slab1 - slab0):  # eq. (9)
                 As[slab0 + j] = ss * As[slab0 + j] - slab_om2[s, j] * Xs[slab0 + j]

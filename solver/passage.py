@@ -95,11 +95,13 @@ class Passage:
         e = np.zeros(0, np.int64)
         if sysm.has_track:
             track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp), i64(lay.fastener_slab),
-                     f64(sysm.fastener_shape), i64(sysm.support_slab), f64(sysm.support_shape), i64(sysm.support_span),
-                     i64(sysm.support_span_offset), i64(sysm.support_span_modes), f64(sysm.support_span_shape),
-                     by_sample(sysm.kl), by_sample(sysm.cl), by_sample(sysm.slab_om2), f64(sysm.slab_scale))
+                     f64(sysm.fastener_shape), i64(sysm.fastener_start), i64(lay.slab_span), i64(sysm.slab_span_offset),
+                     i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss), f64(sysm.layer_sb),
+                     f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c), by_sample(sysm.slab_om2),
+                     f64(sysm.slab_scale))
         else:
-            track = (z(S, 0), z(S), z(S), z(S), e, z(0, 1), e, z(0, 1), e, e, e, z(0, 1), z(S, 0), z(S, 0), z(S, 0), z(S))
+            track = (z(S, 0), z(S), z(S), z(S), e, z(0, 1), e, e, e, e, i64(sysm.span_offsets), z(0, 1, 1), z(0, 1, 1),
+                     z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
         ten = sysm.ten
         if ten is not None:
             ten_dof0 = i64(sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids)))
@@ -118,7 +120,8 @@ class Passage:
         mov = sysm.moving
         mov_axles = i64(mov.axle_ids) if mov is not None else e
         mov_load = by_sample(mov.axle_load) if mov is not None else z(S, 0)
-        work = (z(S, sysm.n_f), z(S, sysm.n_f), z(n_ax), z(n_ax))
+        n_slab_dofs = sysm.slab_dofs.stop - sysm.slab_dofs.start
+        work = (z(S, sysm.n_f), z(S, sysm.n_f), z(n_ax), z(n_ax), z(n_slab_dofs), z(int(sysm.span_offsets[-1])))
         self.arr = (self.shT, self.slT, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]), prof[2], mov_axles, mov_load,
                     *track, by_sample(sysm.span_om2), by_sample(sysm.span_2zw), by_sample(sysm.span_scale),
                     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)

@@ -13,6 +13,7 @@ forces (Hertz, eq. 12) are the only nonlinearity.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from scipy import sparse
@@ -179,6 +180,23 @@ class CoupledSystem:
         self.span_at_support = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(r), np.concatenate(cidx))),
                                                  shape=(self.n_sup, n_span))
         self.span_at_support_T = self.span_at_support.T.tocsr()
+        self.layer_k = _per_sample(cases, lambda c: c.track.layer_stiffness)
+        self.layer_c = _per_sample(cases, lambda c: c.track.layer_damping)
+        # The layer is linear and time invariant: aggregate its support points per slab into
+        # G_ss = Σ w φφᵀ, G_sb = Σ w φψᵀ and per span G_bb = Σ w ψψᵀ (w = tributary length).
+        self.fastener_start = np.searchsorted(lay.fastener_slab, np.arange(n_sl + 1))
+        w_phi = tributary[:, None] * shapes_s
+        self.layer_ss = np.zeros((n_sl, self.n_s, self.n_s))
+        np.add.at(self.layer_ss, sup_slab, w_phi[:, :, None] * shapes_s[:, None, :])
+        psi = self.support_span_shape
+        self.layer_sb = np.zeros((n_sl, self.n_s, psi.shape[1]))
+        np.add.at(self.layer_sb, sup_slab, w_phi[:, :, None] * psi[:, None, :])
+        self.layer_bb = np.zeros((len(self.case.bridges), psi.shape[1], psi.shape[1]))
+        on = sup_span >= 0
+        np.add.at(self.layer_bb, sup_span[on], (tributary[on, None] * psi[on])[:, :, None] * psi[on][:, None, :])
+        slab_span = lay.slab_span
+        self.slab_span_offset = np.where(slab_span >= 0, self.span_offsets[np.maximum(slab_span, 0)], 0)
+        self.slab_span_modes = np.where(slab_span >= 0, np.array([b.modes for b in self.case.bridges])[np.maximum(slab_span, 0)], 0)
         self.kl = np.outer(tributary, _per_sample(cases, lambda c: c.track.layer_stiffness))
         self.cl = np.outer(tributary, _per_sample(cases, lambda c: c.track.layer_damping))
         # slab modal frequencies and 1/(m_s L_s)
@@ -265,15 +283,25 @@ class CoupledSystem:
         n = self.span_dofs.stop
         out = np.zeros((n, self.S))
         for q in range(self.S):
-            k = self._stiffness(q)
             f = shapes.T @ (self.static_axle_load[:, q] / 2 * self.surface_force_scale())
             rhs = np.zeros(n)
             if self.has_track:
                 rhs[self.rail_dofs] = self.rail_scale[q] * f
             else:
                 rhs[self.span_dofs] = self.span_scale[:, q] * f
-            out[:, q] = lu_solve(lu_factor(k), rhs)
+            out[:, q] = lu_solve(lu_factor(self._stiffness(q), check_finite=False), rhs, check_finite=False)
         return out
+
+    @cached_property
+    def _coupling_blocks(self) -> dict[str, np.ndarray]:
+        """Parameter-free coupling products of the static stiffness (tributary-weighted for the layer)."""
+        phi_r = pinned_shapes(self.layout.fastener_x, self.layout.rail_length, self.n_r)
+        sf = self.slab_at_fastener.toarray()
+        ss = self.slab_at_support.toarray()
+        bs = self.span_at_support.toarray()
+        w = (self.kl[:, 0] / self.layer_k[0])[:, None]  # tributary lengths
+        return {"rr": phi_r.T @ phi_r, "rs": phi_r.T @ sf, "ff": sf.T @ sf, "ss": ss.T @ (w * ss),
+                "sb": ss.T @ (w * bs), "bb": bs.T @ (w * bs)}
 
     def _stiffness(self, q: int) -> np.ndarray:
         """Dense acceleration-per-displacement matrix of the structure for sample q (static solve)."""
@@ -283,16 +311,13 @@ class CoupledSystem:
         k[b, b] += np.diag(self.span_om2[:, q])
         if self.has_track:
             r, s = self.rail_dofs, self.slab_dofs
-            phi_r = pinned_shapes(self.layout.fastener_x, self.layout.rail_length, self.n_r)
-            sf = self.slab_at_fastener.toarray()
-            ss = self.slab_at_support.toarray()
-            bs = self.span_at_support.toarray()
-            kp, kl = self.kp[q], self.kl[:, q]
-            k[r, r] += np.diag(self.rail_om2[:, q]) + self.rail_scale[q] * kp * phi_r.T @ phi_r
-            k[r, s] -= self.rail_scale[q] * kp * phi_r.T @ sf
-            k[s, r] -= self.slab_scale[q] * 2 * kp * sf.T @ phi_r
-            k[s, s] += np.diag(self.slab_om2[:, q]) + self.slab_scale[q] * (2 * kp * sf.T @ sf + ss.T @ (kl[:, None] * ss))
-            k[s, b] -= self.slab_scale[q] * ss.T @ (kl[:, None] * bs)
-            k[b, s] -= self.span_scale[:, q][:, None] * (bs.T @ (kl[:, None] * ss))
-            k[b, b] += self.span_scale[:, q][:, None] * (bs.T @ (kl[:, None] * bs))
+            c = self._coupling_blocks
+            kp, kl = self.kp[q], self.layer_k[q]
+            k[r, r] += np.diag(self.rail_om2[:, q]) + self.rail_scale[q] * kp * c["rr"]
+            k[r, s] -= self.rail_scale[q] * kp * c["rs"]
+            k[s, r] -= self.slab_scale[q] * 2 * kp * c["rs"].T
+            k[s, s] += np.diag(self.slab_om2[:, q]) + self.slab_scale[q] * (2 * kp * c["ff"] + kl * c["ss"])
+            k[s, b] -= self.slab_scale[q] * kl * c["sb"]
+            k[b, s] -= self.span_scale[:, q][:, None] * kl * c["sb"].T
+            k[b, b] += self.span_scale[:, q][:, None] * kl * c["bb"]
         return k
