@@ -5,6 +5,7 @@ from .case import Case, Contact, Irregularity, MovingForceVehicle, Settings, Sla
     TenDofVehicle, Train
 from .errors import BlowUpError, SolverError, StabilityError
 from .presets import builtin_case, hslm_case, hslm_train, paper_case, paper_train
+from .resonance import primary_resonance_kmh, resonance_speeds
 from .response import Response
 from .simulate import Cancelled, simulate, simulate_batch, sweep
 
@@ -12,5 +13,6 @@ __all__ = [
     "SOLVER_VERSION", "Case", "Contact", "Irregularity", "MovingForceVehicle", "Settings", "SlabTrack", "Span",
     "SprungMassVehicle", "TenDofVehicle", "Train", "BlowUpError", "SolverError", "StabilityError", "Cancelled",
     "builtin_case", "hslm_case", "hslm_train", "paper_case", "paper_train", "Response", "simulate",
+    "primary_resonance_kmh", "resonance_speeds",
     "simulate_batch", "sweep",
 ]
