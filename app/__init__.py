@@ -1,0 +1,1 @@
+"""tsb service: REST API, store, dispatch and clients around the solver."""

@@ -1,0 +1,60 @@
+"""Service settings, read once from ``TSB_*`` environment variables."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field, replace
+
+DEFAULT_DATABASE_URL = "sqlite:///./tsb-data/tsb.db"
+DEFAULT_BROKER_URL = "redis://127.0.0.1:6379/0"
+
+
+def _int(name: str, default: int) -> int:
+    return int(os.environ.get(name, default))
+
+
+def _float(name: str, default: float) -> float:
+    return float(os.environ.get(name, default))
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything configurable about one service process (API, worker or both)."""
+
+    database_url: str = DEFAULT_DATABASE_URL
+    broker_url: str = DEFAULT_BROKER_URL
+    dispatcher: str = "local"  # "local" (in-process pool) or "celery"
+    queue: str = "tsb"
+    local_workers: int = 1
+    max_body_bytes: int = 2_000_000
+    chunk_soft_time_limit_s: int = 1800
+    chunk_hard_time_limit_s: int = 2100
+    max_speed_kmh: float = 600.0
+    max_passages: int = 20_000
+    history_points: int = 4000
+    extra: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def visibility_timeout_s(self) -> int:
+        """Broker redelivery delay: above the longest a chunk may run."""
+        return self.chunk_hard_time_limit_s + 600
+
+    def with_(self, **changes: object) -> "Settings":
+        return replace(self, **changes)
+
+
+def load_settings() -> Settings:
+    """Settings from the environment (defaults: embedded SQLite + local pool)."""
+    return Settings(
+        database_url=os.environ.get("TSB_DATABASE_URL", DEFAULT_DATABASE_URL),
+        broker_url=os.environ.get("TSB_BROKER_URL", DEFAULT_BROKER_URL),
+        dispatcher=os.environ.get("TSB_DISPATCHER", "local"),
+        queue=os.environ.get("TSB_QUEUE", "tsb"),
+        local_workers=_int("TSB_LOCAL_WORKERS", max(1, (os.cpu_count() or 2) - 1)),
+        max_body_bytes=_int("TSB_MAX_BODY_BYTES", 2_000_000),
+        chunk_soft_time_limit_s=_int("TSB_CHUNK_SOFT_TIME_LIMIT_S", 1800),
+        chunk_hard_time_limit_s=_int("TSB_CHUNK_HARD_TIME_LIMIT_S", 2100),
+        max_speed_kmh=_float("TSB_MAX_SPEED_KMH", 600.0),
+        max_passages=_int("TSB_MAX_PASSAGES", 20_000),
+        history_points=_int("TSB_HISTORY_POINTS", 4000),
+    )

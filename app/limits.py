@@ -1,0 +1,66 @@
+"""ASGI guard in front of the API: a body size cap and JSON-only request bodies (413/415 problem+json)."""
+
+from __future__ import annotations
+
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from .problems import Problem, problem_response
+
+_NO_BODY = {"GET", "HEAD", "OPTIONS", "DELETE"}
+
+
+def _is_json(content_type: str) -> bool:
+    media = content_type.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (media.startswith("application/") and media.endswith("+json"))
+
+
+class BodyGuard:
+    """Refuses bodies above ``max_bytes`` (before reading more than that) and non-JSON bodies."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int, json_prefix: str = "/v1/"):
+        self.app, self.max_bytes, self.json_prefix = app, max_bytes, json_prefix
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http" or scope["method"] in _NO_BODY:
+            await self.app(scope, receive, send)
+            return
+        headers = {k.decode("latin-1").lower(): v.decode("latin-1") for k, v in scope["headers"]}
+        length = headers.get("content-length", "")
+        if length and (not length.isdigit() or int(length) > self.max_bytes):
+            await self._reject(scope, receive, send, self._too_large())
+            return
+        parts, size, more = [], 0, True
+        while more:
+            message = await receive()
+            if message["type"] == "http.disconnect":
+                return
+            chunk = message.get("body", b"")
+            size += len(chunk)
+            if size > self.max_bytes:
+                await self._reject(scope, receive, send, self._too_large())
+                return
+            parts.append(chunk)
+            more = message.get("more_body", False)
+        body = b"".join(parts)
+        if body and scope["path"].startswith(self.json_prefix) and not _is_json(headers.get("content-type", "")):
+            await self._reject(scope, receive, send, Problem(
+                415, "request bodies must be JSON: send Content-Type: application/json", type_="unsupported-media-type"))
+            return
+        replayed = False
+
+        async def replay() -> Message:
+            nonlocal replayed
+            if not replayed:
+                replayed = True
+                return {"type": "http.request", "body": body, "more_body": False}
+            return await receive()
+
+        await self.app(scope, replay, send)
+
+    def _too_large(self) -> Problem:
+        return Problem(413, f"the request body is larger than the limit of {self.max_bytes} bytes",
+                       type_="too-large", limit_bytes=self.max_bytes)
+
+    @staticmethod
+    async def _reject(scope: Scope, receive: Receive, send: Send, problem: Problem) -> None:
+        await problem_response(problem, scope["path"])(scope, receive, send)

@@ -1,0 +1,66 @@
+"""The FastAPI application: routers under /v1, problem+json errors, the store and the dispatcher."""
+
+from __future__ import annotations
+
+import logging
+from contextlib import asynccontextmanager
+from typing import AsyncIterator
+
+from fastapi import FastAPI
+
+from . import problems
+from .config import Settings, load_settings
+from .db import Database
+from .limits import BodyGuard
+from .migrate import upgrade
+from .routes import cases, health, jobs, results, teams
+from worker.dispatch import Dispatcher
+
+log = logging.getLogger("tsb.api")
+
+
+def make_dispatcher(settings: Settings) -> Dispatcher:
+    """The configured dispatcher: Celery on Redis, or the embedded local process pool."""
+    if settings.dispatcher == "celery":
+        from worker.celery_app import CeleryDispatcher
+
+        return CeleryDispatcher.from_settings(settings)
+    if settings.dispatcher == "local":
+        from worker import runtime, tasks
+        from worker.local import LocalDispatcher
+
+        local = LocalDispatcher(settings.database_url, settings.local_workers)
+        runtime.configure(settings.database_url)
+        for follow in tasks.resume_unfinished():  # the embedded service picks up where it stopped
+            local.submit(*follow)
+        return local
+    raise ValueError(f"TSB_DISPATCHER must be 'local' or 'celery', got {settings.dispatcher!r}")
+
+
+def create_app(settings: Settings | None = None, dispatcher: Dispatcher | None = None, migrate: bool = True) -> FastAPI:
+    """The API; ``dispatcher`` defaults to the one ``settings`` name (created and closed with the app)."""
+    cfg = settings or load_settings()
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        if migrate:
+            upgrade(cfg.database_url)
+        app.state.db = Database(cfg.database_url)
+        app.state.settings = cfg
+        app.state.dispatcher = dispatcher or make_dispatcher(cfg)
+        try:
+            yield
+        finally:
+            if dispatcher is None:
+                app.state.dispatcher.close()
+            app.state.db.dispose()
+
+    app = FastAPI(title="tsb", version="0.1.0", lifespan=lifespan, docs_url="/docs",
+                  description="Train–slab track–bridge dynamics and stochastic resonance analysis as a service. "
+                              "Authenticate with `Authorization: Bearer <team API key>`; errors are RFC 9457 "
+                              "problem+json.")
+    problems.install(app)
+    for module in (health, teams, cases, jobs, results):
+        app.include_router(module.router)
+    app.add_middleware(BodyGuard, max_bytes=cfg.max_body_bytes)
+    return app

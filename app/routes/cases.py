@@ -1,0 +1,57 @@
+"""Stored cases and the validation dry run."""
+
+from __future__ import annotations
+
+import json
+
+from fastapi import APIRouter, Depends, Response
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from .. import cases as case_store
+from ..config import Settings
+from ..deps import Caller, caller, session, settings
+from ..models import CaseRow
+from ..schemas import CaseIn, CaseOut, ValidateIn, ValidateOut
+from ..validation import validate
+
+router = APIRouter(prefix="/v1", tags=["cases"])
+
+
+def case_out(row: CaseRow, full: bool = False) -> CaseOut:
+    return CaseOut(id=row.id, name=row.name, hash=row.hash, project_id=row.project_id, created_at=row.created_at,
+                   case=json.loads(row.canonical_json) if full else None)
+
+
+@router.post("/cases:validate", response_model=ValidateOut, summary="Dry run: errors, warnings, resonance, estimate")
+def post_validate(body: ValidateIn, who: Caller = Depends(caller), s: Session = Depends(session),
+                  cfg: Settings = Depends(settings)) -> ValidateOut:
+    return validate(s, who.team_id, body, cfg)
+
+
+@router.post("/cases", status_code=201, response_model=CaseOut, summary="Store a case (deduplicated by hash)",
+             responses={200: {"model": CaseOut, "description": "the team already has this case"}})
+def post_case(body: CaseIn, response: Response, who: Caller = Depends(caller), s: Session = Depends(session)) -> CaseOut:
+    case_store.check_project(s, who.team_id, body.project_id)
+    model = body.case if body.case is not None else (
+        case_store.builtin(body.builtin) if body.builtin is not None else None)
+    if model is None:
+        row = case_store.stored_case(s, who.team_id, body.case_id or "")
+        created = False
+    else:
+        row, created = case_store.save_case(s, who.team_id, model, body.project_id)
+    response.status_code = 201 if created else 200
+    response.headers["Location"] = f"/v1/cases/{row.id}"
+    return case_out(row, full=True)
+
+
+@router.get("/cases", response_model=list[CaseOut], summary="The team's cases, newest first")
+def list_cases(who: Caller = Depends(caller), s: Session = Depends(session)) -> list[CaseOut]:
+    rows = s.scalars(select(CaseRow).where(CaseRow.team_id == who.team_id)
+                     .order_by(CaseRow.created_at.desc()).limit(500)).all()
+    return [case_out(r) for r in rows]
+
+
+@router.get("/cases/{case_id}", response_model=CaseOut, summary="One case with its canonical JSON")
+def get_case(case_id: str, who: Caller = Depends(caller), s: Session = Depends(session)) -> CaseOut:
+    return case_out(case_store.stored_case(s, who.team_id, case_id), full=True)

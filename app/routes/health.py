@@ -1,0 +1,37 @@
+"""Liveness (/healthz: the process answers) and readiness (/readyz: database and broker reachable)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter, Depends
+from fastapi.responses import JSONResponse
+from sqlalchemy import text
+
+from ..db import Database
+from ..deps import database, dispatcher
+from ..problems import PROBLEM_JSON
+from worker.dispatch import Dispatcher
+
+router = APIRouter(tags=["health"])
+
+
+@router.get("/healthz", summary="The process is alive")
+def healthz() -> dict[str, str]:
+    return {"status": "ok"}
+
+
+@router.get("/readyz", summary="The database and the broker are reachable",
+            responses={503: {"content": {PROBLEM_JSON: {}}, "description": "a dependency is down"}})
+def readyz(db: Database = Depends(database), disp: Dispatcher = Depends(dispatcher)) -> JSONResponse:
+    checks = {"database": "ok", "broker": "ok"}
+    try:
+        with db.engine.connect() as conn:
+            conn.execute(text("SELECT 1"))
+    except Exception as exc:  # noqa: BLE001 - any failure means not ready
+        checks["database"] = f"unreachable: {type(exc).__name__}"
+    if not disp.ping():
+        checks["broker"] = "unreachable"
+    if all(v == "ok" for v in checks.values()):
+        return JSONResponse({"status": "ready", "checks": checks})
+    return JSONResponse({"type": "https://tsb.invalid/problems/not-ready", "title": "Service unavailable",
+                         "status": 503, "detail": "a dependency is unreachable", "checks": checks},
+                        status_code=503, media_type=PROBLEM_JSON)

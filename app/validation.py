@@ -1,0 +1,146 @@
+"""The dry run behind ``POST /v1/cases:validate``: schema errors, physical warnings, resonance table, cost estimate.
+
+Physics checks are the solver's own: the Zhai stability limit of the assembled system,
+the irregularity spectrum's defined wavelength band, the resonance speeds.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import ValidationError
+from sqlalchemy.orm import Session
+
+import solver
+from solver import Case, studies
+from solver.integrate import check_time_step
+from solver.irregularity import check_band
+from solver.passage import Passage, build_profile
+from solver.simulate import KMH
+from solver.system import CoupledSystem
+
+from .cases import stored_case
+from .config import Settings
+from .problems import Problem, field_errors
+from .schemas import ValidateIn, ValidateOut
+from .store import ANALYSIS
+
+# Rough wall time of one integration step on one core: STEP_S + DOF_S * (degrees of freedom),
+# fitted to the 'small' and 'paper' cases on the 2-core development machine.
+STEP_S = 1.7e-5
+DOF_S = 4.0e-8
+# The frequency band whose wavelengths a passage excites in the deck check (EN 1990 A2 up to the deck filter).
+EXCITED_LOW_HZ = 0.5
+
+
+def _err(field: str, rule: str, message: str, **extra: Any) -> dict[str, Any]:
+    return {"field": field, "pointer": "/" + field.replace(".", "/").replace("[", "/").replace("]", ""),
+            "rule": rule, "message": message, **extra}
+
+
+def _prefixed(exc: ValidationError, prefix: str) -> list[dict[str, Any]]:
+    out = []
+    for e in field_errors(exc.errors()):
+        field = prefix if e["field"] == "(body)" else f"{prefix}.{e['field']}" if not e["field"].startswith("[") \
+            else prefix + e["field"]
+        out.append({**e, "field": field, "pointer": f"/{prefix}" + (e["pointer"] if e["pointer"] != "/" else "")})
+    return out
+
+
+def _case(s: Session, team_id: str, body: ValidateIn) -> tuple[Case | None, list[dict[str, Any]]]:
+    given = [n for n in ("case", "case_id", "builtin") if getattr(body, n) is not None]
+    if len(given) != 1:
+        return None, [_err("case", "exactly_one", "give exactly one of case, case_id or builtin")]
+    if body.case_id is not None:
+        return Case.model_validate_json(stored_case(s, team_id, body.case_id).canonical_json), []
+    if body.builtin is not None:
+        try:
+            return solver.builtin_case(body.builtin), []
+        except ValueError as exc:
+            return None, [_err("builtin", "unknown_builtin", str(exc))]
+    try:
+        return Case.model_validate(body.case), []
+    except ValidationError as exc:
+        return None, _prefixed(exc, "case")
+
+
+def _speeds(case: Case, analysis: Any) -> tuple[list[float], int]:
+    chunks = studies.plan(case, analysis)
+    return sorted({float(c.speed_kmh) for c in chunks}), sum(max(1, len(c.points)) for c in chunks)
+
+
+def _stability(case: Case, speed_kmh: float) -> tuple[int, int, float, dict[str, Any] | None]:
+    """(steps, degrees of freedom, largest stable dt, error or None) of one passage, from the assembled system."""
+    system = CoupledSystem([case], speed_kmh * KMH)
+    passage = Passage(system, build_profile(case, system))
+    x, v = passage.initial_state()
+    omega = passage.highest_frequency(x, v)
+    s = case.settings
+    try:
+        dt_max = check_time_step(s.dt, omega, s.psi, s.phi)
+        return passage.n_steps, system.blocks.n, dt_max, None
+    except solver.StabilityError as exc:
+        return passage.n_steps, system.blocks.n, exc.max_stable_dt, _err(
+            "case.settings.dt", "stability", str(exc), max_stable_dt=exc.max_stable_dt, speed_kmh=speed_kmh)
+
+
+def _band_warnings(case: Case, speeds: list[float]) -> list[dict[str, Any]]:
+    irr = case.irregularity
+    if irr.kind != "spectrum":
+        return []
+    out = [_err("case.irregularity", "spectrum_band", w) for w in
+           check_band(irr.spectrum, irr.wavelength_min, irr.wavelength_max)]
+    for v in speeds:
+        lo, hi = v * KMH / case.settings.deck_filter_hz, v * KMH / EXCITED_LOW_HZ
+        for w in check_band(irr.spectrum, lo, hi):
+            out.append(_err("analysis.speeds", "speed_outside_spectrum",
+                            f"at {v:g} km/h the {EXCITED_LOW_HZ:g}–{case.settings.deck_filter_hz:g} Hz band is "
+                            f"excited by wavelengths {lo:.3g}–{hi:.3g} m: {w}", speed_kmh=v))
+    return out
+
+
+def validate(s: Session, team_id: str, body: ValidateIn, settings: Settings) -> ValidateOut:
+    """Everything the service can tell about a case (and analysis) without running it."""
+    case, errors = _case(s, team_id, body)
+    analysis = None
+    if body.analysis is not None:
+        try:
+            analysis = ANALYSIS.validate_python(body.analysis)
+        except ValidationError as exc:
+            errors += _prefixed(exc, "analysis")
+    if case is None or errors:
+        return ValidateOut(valid=False, errors=errors, warnings=[])
+    try:
+        speeds, passages = _speeds(case, analysis) if analysis is not None else ([], 0)
+    except ValueError as exc:
+        return ValidateOut(valid=False, errors=[_err("analysis", "plan", str(exc))], warnings=[], case_hash=case.hash())
+    errors += [_err("analysis.speeds", "max_speed", f"{v:g} km/h is above the configured maximum "
+                    f"{settings.max_speed_kmh:g} km/h", limit=settings.max_speed_kmh)
+               for v in speeds if v > settings.max_speed_kmh]
+    if passages > settings.max_passages:
+        errors.append(_err("analysis", "max_passages", f"{passages} passages exceed the configured limit "
+                           f"{settings.max_passages}", limit=settings.max_passages))
+    checked = sorted({min(speeds), max(speeds)}) if speeds else [300.0]
+    stab = [_stability(case, v) for v in checked]
+    errors += [e for *_, e in stab if e is not None]
+    estimate: dict[str, Any] = {"max_stable_dt_s": min(x[2] for x in stab), "dt_s": case.settings.dt,
+                                "degrees_of_freedom": stab[0][1]}
+    if speeds:
+        steps = {v: _stability_steps(stab, checked, v) for v in speeds}
+        seconds = sum(steps.values()) / len(steps) * (STEP_S + DOF_S * stab[0][1]) * passages
+        estimate.update(passages=passages, speeds_kmh=speeds, steps_per_passage_max=max(steps.values()),
+                        run_time_s=round(seconds, 1), run_time_note="one core; divide by the number of workers")
+    return ValidateOut(valid=not errors, errors=errors, warnings=_band_warnings(case, speeds), case_hash=case.hash(),
+                       resonance=studies.case_resonance_speeds(
+                           studies.mean_case(case, analysis) if analysis is not None else case), estimate=estimate)
+
+
+def _stability_steps(stab: list[tuple[int, int, float, Any]], checked: list[float], v: float) -> int:
+    """Steps of a passage at ``v``: the step count scales as 1/speed from the slowest checked speed."""
+    return int(round(stab[0][0] * checked[0] / v))
+
+
+def ensure_valid(out: ValidateOut) -> None:
+    if not out.valid:
+        raise Problem(422, "the case or analysis is not valid", type_="validation", title="Validation failed",
+                      errors=out.errors)

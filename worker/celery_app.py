@@ -1,0 +1,73 @@
+"""Celery wiring: the same task functions behind Redis, and the Celery dispatcher.
+
+Start a worker with ``tsb worker`` (or ``celery -A worker.celery_app worker``).
+"""
+
+from __future__ import annotations
+
+from celery import Celery, signals
+
+from app.config import Settings, load_settings
+
+from . import runtime, tasks
+
+
+def make_celery(settings: Settings) -> Celery:
+    """A Celery app: late acks, one message prefetched, visibility timeout above the chunk time limits."""
+    app = Celery("tsb", broker=settings.broker_url)
+    app.conf.update(
+        task_acks_late=True,
+        task_reject_on_worker_lost=True,
+        worker_prefetch_multiplier=1,
+        task_ignore_result=True,
+        task_default_queue=settings.queue,
+        task_soft_time_limit=settings.chunk_soft_time_limit_s,
+        task_time_limit=settings.chunk_hard_time_limit_s,
+        broker_transport_options={"visibility_timeout": settings.visibility_timeout_s},
+        broker_connection_retry_on_startup=True,
+        worker_hijack_root_logger=False,
+        worker_send_task_events=False,
+    )
+    dispatcher = CeleryDispatcher(app, settings.queue)
+    for name in tasks.TASKS:
+        def run(*ids: str, _name: str = name) -> None:
+            for follow in tasks.execute(_name, ids):
+                dispatcher.submit(*follow)
+        app.task(name=name)(run)
+    return app
+
+
+class CeleryDispatcher:
+    """Dispatcher that sends tasks by name to the Redis broker (ids only in the message)."""
+
+    def __init__(self, app: Celery, queue: str):
+        self.app, self.queue = app, queue
+
+    @classmethod
+    def from_settings(cls, settings: Settings) -> "CeleryDispatcher":
+        return cls(make_celery(settings), settings.queue)
+
+    def submit(self, task_name: str, *ids: str) -> None:
+        if task_name not in tasks.TASKS:
+            raise KeyError(f"unknown task {task_name!r}")
+        self.app.send_task(task_name, args=list(ids), queue=self.queue)
+
+    def ping(self) -> bool:
+        try:
+            with self.app.connection_for_write() as conn:
+                conn.ensure_connection(max_retries=1, timeout=2)
+            return True
+        except Exception:  # noqa: BLE001 - any broker failure means "not ready"
+            return False
+
+    def close(self) -> None:
+        self.app.close()
+
+
+@signals.worker_process_init.connect
+def _open_store(**_: object) -> None:
+    runtime.configure(load_settings().database_url)
+
+
+celery_app = make_celery(load_settings())
+app = celery_app
