@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError,
 
 from .case import Case, Span, TenDofVehicle
 from .errors import BlowUpError, StabilityError
+from .resonance import bridge_frequency_hz, characteristic_interval, resonance_speeds
 from .response import Response
 from .simulate import KMH, Cancelled, simulate_batch
 from .stochastic import (
@@ -233,22 +234,9 @@ def _speed_index(speeds: Sequence[float], v: float) -> int | None:
     return None
 
 
-# ============================================================================ resonance (eqs 17–21)
-def bridge_frequency_hz(span: Span, mode: int = 1) -> float:
-    """f_b of eq. (17) for mode k: (1/2π) (kπ/L_b)² √(E_b I_b / m_b).
-
-    The paper prints the square inside the root; (kπ/L)² outside gives its 3.88 Hz.
-    """
-    return (mode * math.pi / span.length) ** 2 * math.sqrt(span.elastic_modulus * span.second_moment
-                                                           / span.mass_per_length) / (2 * math.pi)
-
-
-def car_spacing(case: Case) -> float | None:
-    """D_c of eq. (18): the common length of the vehicles, None unless >= 2 equally long vehicles."""
-    lengths = {round(v.length, 9) for v in case.train.vehicles}
-    if len(case.train.vehicles) < 2 or len(lengths) != 1:
-        return None
-    return float(case.train.vehicles[0].length)
+# ============================================================================ resonance (eqs 17–18)
+def _span_frequency_hz(span: Span) -> float:
+    return bridge_frequency_hz(span.length, span.elastic_modulus * span.second_moment, span.mass_per_length)
 
 
 def monitored_span(case: Case) -> int:
@@ -257,46 +245,16 @@ def monitored_span(case: Case) -> int:
     All samples of a study share it so that the PDEM transports one channel; with identical
     spans the central span is the one least affected by the ends of the modelled track.
     """
-    f = np.array([bridge_frequency_hz(b) for b in case.bridges])
+    f = np.array([_span_frequency_hz(b) for b in case.bridges])
     ties = np.flatnonzero(f <= f.min() * (1 + 1e-9))
     return int(ties[(len(ties) - 1) // 2])
 
 
 def train_induced_resonance_kmh(case: Case, span: int | None = None) -> float:
-    """Primary train-induced resonant speed v_br = f_b1 D_c (eqs 17–18) of one span [km/h]."""
-    d_c = car_spacing(case)
-    if d_c is None:
-        raise ValueError("train-induced resonance (eq. 18) needs a train of >= 2 equally long vehicles (D_c)")
+    """Primary train-induced resonant speed v_br = f_b1 D_c (eqs 17–18) of one span [km/h]
+    (default: the monitored span; D_c from :func:`solver.resonance.characteristic_interval`)."""
     b = case.bridges[monitored_span(case) if span is None else span]
-    return bridge_frequency_hz(b) * d_c / KMH
-
-
-def case_resonance_speeds(case: Case, subharmonics: int = 3) -> list[dict[str, Any]]:
-    """Characteristic speeds of the case for plotting (paper Table 3).
-
-    Train-induced v_br = f_b1 D_c / j, j = 1…``subharmonics`` (eqs 17–18 and §3.1), and for
-    10-DOF cars the bridge-induced v_vr = f_v1 L_b and v_pr = f_v2 L_b (eqs 19–21), on the
-    monitored span.
-    """
-    span = monitored_span(case)
-    b = case.bridges[span]
-    out: list[dict[str, Any]] = []
-    d_c = car_spacing(case)
-    if d_c is not None:
-        f_b = bridge_frequency_hz(b)
-        for j in range(1, subharmonics + 1):
-            out.append({"name": "v_br" if j == 1 else f"v_br/{j}", "kind": "train_induced", "j": j, "span": span,
-                        "frequency_hz": f_b, "speed_kmh": f_b * d_c / j / KMH})
-    car = next((v for v in case.train.vehicles if isinstance(v, TenDofVehicle)), None)
-    if car is not None:
-        k1, k2 = car.primary_stiffness, car.secondary_stiffness
-        k_eq = 8 * k1 * k2 / (2 * k1 + k2)
-        f_v1 = math.sqrt(k_eq / car.carbody_mass) / (2 * math.pi)
-        f_v2 = math.sqrt(k_eq * car.half_bogie_spacing ** 2 / car.carbody_pitch_inertia) / (2 * math.pi)
-        for name, f in (("v_vr", f_v1), ("v_pr", f_v2)):
-            out.append({"name": name, "kind": "bridge_induced", "j": 1, "span": span, "frequency_hz": f,
-                        "speed_kmh": f * b.length / KMH})
-    return out
+    return _span_frequency_hz(b) * characteristic_interval(case) / KMH
 
 
 # ============================================================================ point sets
@@ -440,8 +398,6 @@ def _check_case(case: Case, analysis: StochasticAnalysis) -> None:
     has_cars = any(isinstance(v, TenDofVehicle) for v in case.train.vehicles)
     if "carbody_acceleration" in analysis.responses and not has_cars:
         raise ValueError("responses: carbody_acceleration needs 10-DOF cars in the train")
-    if analysis.random_resonance and car_spacing(case) is None:
-        raise ValueError("random_resonance: eq. (18) needs a train of >= 2 equally long vehicles (D_c)")
 
 
 def resonance_points(case: Case, analysis: StochasticAnalysis) -> list[tuple[int, float]]:
@@ -663,7 +619,7 @@ def _reduce_deterministic(case: Case, analysis: DeterministicAnalysis, samples: 
         s = by_key[(c.index, MEAN_POINT)]
         rows.append({"speed_kmh": c.speed_kmh, "status": s.status, "error": s.error, **s.maxima})
     return {"kind": "deterministic", "case_hash": case.hash(), "monitored_span": monitored_span(case),
-            "speeds_kmh": analysis.speeds(), "rows": rows, "resonance_speeds": case_resonance_speeds(case),
+            "speeds_kmh": analysis.speeds(), "rows": rows, "resonance_speeds": resonance_speeds(case),
             "samples": failures}
 
 
@@ -814,7 +770,7 @@ def _reduce_stochastic(case: Case, analysis: StochasticAnalysis, samples: Sequen
         "code_limits": {k: {"response": resp, "limit": lim} for k, (resp, lim) in CODE_LIMITS.items()},
         "point_set": describe_point_set(case, analysis, ps), "tables": tables, "pdf": pdfs,
         "extreme_values": extremes, "random_resonance": None, "screening": None, "monte_carlo": None,
-        "resonance_speeds": case_resonance_speeds(mean_case(case, analysis)), "samples": failures,
+        "resonance_speeds": resonance_speeds(mean_case(case, analysis)), "samples": failures,
     }
     if analysis.random_resonance:
         out["random_resonance"], out["screening"] = _reduce_resonance(case, analysis, ps, resonance, infos)
@@ -895,8 +851,7 @@ def reduce(case: Case, analysis: DeterministicAnalysis | StochasticAnalysis, sam
 
 __all__ = [
     "MAX_SPEED_KMH", "MEAN_POINT", "RESPONSES", "Analysis", "Chunk", "DeterministicAnalysis", "MonteCarloSettings",
-    "Sample", "ScreeningSettings", "SpeedRange", "StochasticAnalysis", "analysis_adapter", "bridge_frequency_hz",
-    "car_spacing", "case_resonance_speeds", "describe_point_set", "mean_case", "monitored_span",
+    "Sample", "ScreeningSettings", "SpeedRange", "StochasticAnalysis", "analysis_adapter", "describe_point_set", "mean_case", "monitored_span",
     "monte_carlo_point_set", "parse_analysis", "plan", "point_set", "reduce", "resonance_points", "run_chunk",
     "sample_cases", "train_induced_resonance_kmh",
 ]

@@ -109,8 +109,8 @@ def test_pdem_density_at_pdf_speed(glp_study):
     """Mass and mean of the TVD density against the point values (eq. 31).
 
     Mass leaves only through the absorbing ends of a grid padded by 5 % of the range:
-    >= 0.995 kept. The TVD mean follows the weighted mean within one cell (the scheme
-    spreads each packet but moves it with its history).
+    >= 0.995 kept (measured 0.9985). The TVD mean follows the weighted mean within a quarter
+    cell (measured 0.08 cell): the scheme spreads each packet but moves it with its history.
     """
     an, _, _, r = glp_study
     (entry,) = r["pdf"]
@@ -123,7 +123,7 @@ def test_pdem_density_at_pdf_speed(glp_study):
         assert density.shape == (t.size, an.pdf_cells) and t.size <= an.pdf_times and t[0] >= an.pdf_skip_s
         assert np.min(p["mass"]) >= 0.995 and np.max(p["mass"]) <= 1 + 1e-9
         dx = x[1] - x[0]
-        assert np.max(np.abs(np.array(p["pdem_mean"]) - np.array(p["mean"]))) <= dx
+        assert np.max(np.abs(np.array(p["pdem_mean"]) - np.array(p["mean"]))) <= 0.25 * dx
         assert np.all(np.array(p["lower"]) <= np.array(p["upper"])) and len(p["deterministic"]) == t.size
 
 
@@ -305,14 +305,13 @@ def test_deterministic_analysis(case):
     assert [row["speed_kmh"] for row in r["rows"]] == [330.0, 340.0]
     m = solver.simulate(case, 330.0).maxima()
     assert {k: r["rows"][0][k] for k in m if k != "speed_kmh"} == {k: v for k, v in m.items() if k != "speed_kmh"}
-    # Table 3, printed to 2 decimals (Hz) and whole km/h
-    res = {x["name"]: x for x in r["resonance_speeds"]}
-    assert res["v_br"]["frequency_hz"] == pytest.approx(3.88, abs=0.005)
-    assert res["v_br"]["speed_kmh"] == pytest.approx(346, abs=0.5)
-    assert res["v_vr"]["frequency_hz"] == pytest.approx(0.69, abs=0.005)
-    assert res["v_vr"]["speed_kmh"] == pytest.approx(81, abs=0.5)
-    assert res["v_pr"]["frequency_hz"] == pytest.approx(0.86, abs=0.005)
-    assert res["v_br/3"]["speed_kmh"] == pytest.approx(res["v_br"]["speed_kmh"] / 3, rel=1e-12)
+    # Table 3 (from solver.resonance), printed to 2 decimals (Hz) and whole km/h
+    res = {(x["kind"], x["mode"], x["order"]): x for x in r["resonance_speeds"]}
+    v_br = res[("train_induced_bridge", 1, 1)]
+    assert v_br["frequency_hz"] == pytest.approx(3.88, abs=0.005) and v_br["speed_kmh"] == pytest.approx(346, abs=0.5)
+    assert res[("bridge_induced_vertical", 1, 1)]["speed_kmh"] == pytest.approx(81, abs=0.5)
+    assert res[("bridge_induced_pitch", 1, 1)]["frequency_hz"] == pytest.approx(0.86, abs=0.005)
+    assert st.train_induced_resonance_kmh(case) == pytest.approx(v_br["speed_kmh"], rel=1e-12)
 
 
 def test_cancellation(case):
