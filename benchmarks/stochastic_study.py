@@ -1,0 +1,80 @@
+"""The paper's stochastic study (§6.3) through plan → run_chunk → reduce on 2 worker processes.
+
+Full: the paper case, 144 sieved GLP points (r0^2 = 1.2) x 11 speeds (300-400 km/h),
+dt = 1e-4 s, random resonance; ``--quick``: the small case, 12 points x 3 speeds.
+
+Run: .venv/bin/python benchmarks/stochastic_study.py [--quick] [--workers 2]
+Prints wall time, passages per second, peak RSS (this process and its workers) and the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import resource
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+import solver
+from solver import studies as st
+
+
+def _setup(quick: bool) -> tuple[solver.Case, st.StochasticAnalysis]:
+    if quick:
+        case = solver.builtin_case("small")
+        return case, st.StochasticAnalysis(n_points=12, speeds_kmh=[330.0, 340.0, 350.0], pdf_speeds_kmh=[340.0],
+                                           pdf_skip_s=0.2, block_size=6)
+    return solver.builtin_case("paper"), st.StochasticAnalysis(block_size=24)
+
+
+def _run(case: solver.Case, analysis: st.StochasticAnalysis, chunk: st.Chunk) -> list[st.Sample]:
+    return st.run_chunk(case, analysis, chunk)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="small case, 12 points x 3 speeds")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    case, analysis = _setup(args.quick)
+
+    t0 = time.perf_counter()
+    chunks = st.plan(case, analysis)
+    t_plan = time.perf_counter() - t0
+    samples: list[st.Sample] = []
+    # largest chunks first so that the two workers finish together
+    order = sorted(chunks, key=lambda c: -len(c.points))
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        futures = [pool.submit(_run, case, analysis, c) for c in order]
+        for f in as_completed(futures):
+            samples.extend(f.result())
+    t_run = time.perf_counter() - t0 - t_plan
+    t1 = time.perf_counter()
+    result = st.reduce(case, analysis, samples)
+    t_reduce = time.perf_counter() - t1
+    wall = time.perf_counter() - t0
+
+    rss_self = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    rss_children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    n = len(samples)
+    print(f"case: {case.name}; {analysis.n_points} points x {len(analysis.speeds())} speeds, dt = {case.settings.dt:g} s, "
+          f"{len(chunks)} chunks, {n} passages ({result['samples']['failed']} failed)")
+    print(f"wall time: {wall:.1f} s (plan {t_plan:.1f} s, chunks {t_run:.1f} s, reduce {t_reduce:.1f} s) "
+          f"with {args.workers} worker processes")
+    print(f"passages per second: {n / t_run:.2f}")
+    print(f"peak RSS: main process {rss_self:.0f} MiB, largest worker {rss_children:.0f} MiB")
+    rr = result["random_resonance"]
+    print(f"random resonance v_br: {rr['v_br_min_kmh']:.1f} - {rr['v_br_max_kmh']:.1f} km/h "
+          f"(paper: 225.7 - 455.9 km/h)")
+    g = 9.81
+    for name in ("bridge_acceleration", "carbody_acceleration"):
+        rows = result["tables"][name]
+        print(f"{name} (g): " + ", ".join(f"{r['speed_kmh']:.0f}: {r['mean_plus_3std'] / g:.3f} vs det "
+                                          f"{r['deterministic'] / g:.3f}" for r in rows))
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+          f"Python {platform.python_version()}")
+
+
+if __name__ == "__main__":
+    main()
