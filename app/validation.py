@@ -90,12 +90,13 @@ def _band_warnings(case: Case, speeds: list[float]) -> list[dict[str, Any]]:
         return []
     out = [_err("case.irregularity", "spectrum_band", w) for w in
            check_band(irr.spectrum, irr.wavelength_min, irr.wavelength_max)]
-    for v in speeds:
-        lo, hi = v * KMH / case.settings.deck_filter_hz, v * KMH / EXCITED_LOW_HZ
+    if speeds:
+        lo, hi = min(speeds) * KMH / case.settings.deck_filter_hz, max(speeds) * KMH / EXCITED_LOW_HZ
         for w in check_band(irr.spectrum, lo, hi):
             out.append(_err("analysis.speeds", "speed_outside_spectrum",
-                            f"at {v:g} km/h the {EXCITED_LOW_HZ:g}–{case.settings.deck_filter_hz:g} Hz band is "
-                            f"excited by wavelengths {lo:.3g}–{hi:.3g} m: {w}", speed_kmh=v))
+                            f"at {min(speeds):g}–{max(speeds):g} km/h the {EXCITED_LOW_HZ:g}–"
+                            f"{case.settings.deck_filter_hz:g} Hz band is excited by wavelengths {lo:.3g}–{hi:.3g} m: "
+                            f"{w}"))
     return out
 
 

@@ -7,31 +7,13 @@ from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from ..accounts import create_key, create_team
 from ..deps import Caller, caller, session
 from ..models import ApiKey, Project, Team, utcnow
 from ..problems import Problem, not_found
 from ..schemas import KeyIn, KeyOut, NewKeyOut, NewTeamOut, ProjectIn, ProjectOut, TeamIn, TeamOut
-from ..security import generate_key
 
 router = APIRouter(prefix="/v1", tags=["teams"])
-
-
-def create_key(s: Session, team_id: str, name: str) -> NewKeyOut:
-    """A new key for the team; the token is returned here once and only its hash is stored."""
-    new = generate_key()
-    row = ApiKey(team_id=team_id, name=name, prefix=new.prefix, hash=new.hash)
-    s.add(row)
-    s.flush()
-    return NewKeyOut(id=row.id, name=row.name, prefix=row.prefix, created_at=row.created_at, token=new.token)
-
-
-def create_team(s: Session, name: str, is_admin: bool = False) -> NewTeamOut:
-    if s.scalars(select(Team).where(Team.name == name)).first() is not None:
-        raise Problem(409, f"a team named {name!r} exists", type_="conflict")
-    team = Team(name=name, is_admin=is_admin)
-    s.add(team)
-    s.flush()
-    return NewTeamOut(team=TeamOut.model_validate(team, from_attributes=True), key=create_key(s, team.id, "first key"))
 
 
 @router.post("/teams", status_code=201, response_model=NewTeamOut, summary="Create a team and its first key (admin)")

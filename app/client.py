@@ -1,0 +1,111 @@
+"""A small Python client of the tsb API (httpx), for scripts and the CLI."""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Callable
+
+import httpx
+
+FINAL = ("succeeded", "failed", "cancelled")
+
+
+class ApiError(RuntimeError):
+    """A problem+json answer: ``status``, ``problem`` (the parsed body)."""
+
+    def __init__(self, status: int, problem: dict[str, Any]):
+        self.status, self.problem = status, problem
+        errors = "".join(f"\n  {e.get('field')}: {e.get('message')} [{e.get('rule')}]" for e in problem.get("errors", []))
+        super().__init__(f"{status} {problem.get('title', '')}: {problem.get('detail', '')}{errors}")
+
+
+class Client:
+    """``Client(url, key)``; every method returns parsed JSON (or bytes / text for plots and CSV)."""
+
+    def __init__(self, base_url: str, api_key: str | None = None, timeout: float = 60.0,
+                 transport: httpx.BaseTransport | None = None):
+        headers = {"Authorization": f"Bearer {api_key}"} if api_key else {}
+        self.http = httpx.Client(base_url=base_url.rstrip("/"), headers=headers, timeout=timeout, transport=transport)
+
+    def close(self) -> None:
+        self.http.close()
+
+    def __enter__(self) -> "Client":
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self.close()
+
+    def _call(self, method: str, path: str, **kw: Any) -> httpx.Response:
+        r = self.http.request(method, path, **kw)
+        if r.status_code >= 400:
+            try:
+                body = r.json()
+            except ValueError:
+                body = {"detail": r.text}
+            raise ApiError(r.status_code, body)
+        return r
+
+    # ---- service
+    def ready(self) -> dict[str, Any]:
+        return self._call("GET", "/readyz").json()
+
+    def me(self) -> dict[str, Any]:
+        return self._call("GET", "/v1/teams/me").json()
+
+    # ---- cases
+    def validate(self, analysis: dict[str, Any] | None = None, **source: Any) -> dict[str, Any]:
+        """Dry run; ``source``: case=…, case_id=… or builtin=…."""
+        return self._call("POST", "/v1/cases:validate", json={**source, "analysis": analysis}).json()
+
+    # ---- jobs
+    def submit(self, analysis: dict[str, Any], *, idempotency_key: str | None = None, **source: Any) -> dict[str, Any]:
+        """Submit a job; ``source``: case=…, case_id=… or builtin=… (and project_id, reuse)."""
+        headers = {"Idempotency-Key": idempotency_key} if idempotency_key else {}
+        return self._call("POST", "/v1/jobs", json={**source, "analysis": analysis}, headers=headers).json()
+
+    def job(self, job_id: str) -> dict[str, Any]:
+        return self._call("GET", f"/v1/jobs/{job_id}").json()
+
+    def jobs(self, **filters: Any) -> dict[str, Any]:
+        return self._call("GET", "/v1/jobs", params={k: v for k, v in filters.items() if v is not None}).json()
+
+    def cancel(self, job_id: str) -> dict[str, Any]:
+        return self._call("POST", f"/v1/jobs/{job_id}/cancel").json()
+
+    def delete(self, job_id: str) -> None:
+        self._call("DELETE", f"/v1/jobs/{job_id}")
+
+    def wait(self, job_id: str, poll_s: float = 1.0, timeout_s: float | None = None,
+             on_progress: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+        """Poll until the job is finished; returns its final status."""
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        while True:
+            job = self.job(job_id)
+            if on_progress is not None:
+                on_progress(job)
+            if job["state"] in FINAL:
+                return job
+            if deadline is not None and time.monotonic() > deadline:
+                raise TimeoutError(f"job {job_id} is still {job['state']} after {timeout_s} s")
+            time.sleep(poll_s)
+
+    # ---- results
+    def results(self, job_id: str) -> dict[str, Any]:
+        return self._call("GET", f"/v1/jobs/{job_id}/results").json()
+
+    def results_csv(self, job_id: str) -> str:
+        return self._call("GET", f"/v1/jobs/{job_id}/results", headers={"Accept": "text/csv"}).text
+
+    def timeseries(self, job_id: str, response: str, speed: float, point: int = -1, max_points: int = 2000
+                   ) -> dict[str, Any]:
+        return self._call("GET", f"/v1/jobs/{job_id}/results/timeseries",
+                          params={"response": response, "speed": speed, "point": point,
+                                  "max_points": max_points}).json()
+
+    def plots(self, job_id: str) -> list[str]:
+        return self._call("GET", f"/v1/jobs/{job_id}/plots").json()["kinds"]
+
+    def plot(self, job_id: str, kind: str, fmt: str = "png", **params: Any) -> bytes:
+        q = {"format": fmt, **{k: v for k, v in params.items() if v is not None}}
+        return self._call("GET", f"/v1/jobs/{job_id}/plots/{kind}", params=q).content

@@ -1,0 +1,83 @@
+"""``tsb demo``: the embedded service end to end on the paper's deterministic sweep."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy import select
+
+from .accounts import create_key, create_team
+from .cli import progress_bar
+from .client import Client
+from .config import Settings
+from .db import Database
+from .models import Team
+from .serve import BackgroundServer
+
+PEAKS = [("bridge_displacement_max", "bridge midspan displacement", "mm", 1e3),
+         ("bridge_acceleration_max", "bridge midspan acceleration", "m/s^2", 1.0),
+         ("bridge_acceleration_filtered_max", "deck acceleration <= 30 Hz", "m/s^2", 1.0),
+         ("carbody_acceleration_max", "car-body acceleration", "m/s^2", 1.0),
+         ("wheel_unloading_ratio_max", "wheel unloading ratio", "-", 1.0)]
+
+
+def demo_key(database_url: str) -> str:
+    """A fresh key of the 'demo' team (created on first use) in the embedded store."""
+    db = Database(database_url)
+    try:
+        with db.transaction() as s:
+            team = s.scalars(select(Team).where(Team.name == "demo")).first()
+            return (create_key(s, team.id, "demo").token if team is not None
+                    else create_team(s, "demo").key.token)
+    finally:
+        db.dispose()
+
+
+def print_report(results: dict[str, Any]) -> None:
+    print("\nResonance speeds (paper Table 3):")
+    print(f"  {'name':<22} {'kind':<26} {'frequency [Hz]':>15} {'speed [km/h]':>13}")
+    for r in results["resonance_speeds"]:
+        print(f"  {r['name']:<22} {r['kind']:<26} {r['frequency_hz']:>15.3f} {r['speed_kmh']:>13.1f}")
+    rows = [r for r in results["rows"] if r["status"] == "ok"]
+    print("\nPeaks over the sweep:")
+    for key, label, unit, scale in PEAKS:
+        have = [r for r in rows if r.get(key) is not None]
+        if have:
+            top = max(have, key=lambda r: r[key])
+            print(f"  {label:<30} {top[key] * scale:10.4g} {unit:<6} at {top['speed_kmh']:g} km/h")
+    failed = [r for r in results["rows"] if r["status"] != "ok"]
+    if failed:
+        print(f"  {len(failed)} passages failed, e.g. {failed[0]['speed_kmh']} km/h: {failed[0]['error']}")
+
+
+def run_demo(settings: Settings, builtin: str, sweep: dict[str, float], out: Path) -> int:
+    """Start the service, submit the sweep, show progress, print the resonance table and peaks, write plots."""
+    server = BackgroundServer(settings).start()
+    print(f"tsb service at {server.url} (store {settings.database_url}, {settings.local_workers} local workers)")
+    try:
+        with Client(server.url, demo_key(settings.database_url)) as c:
+            analysis = {"kind": "deterministic", "sweep": sweep}
+            check = c.validate(analysis, builtin=builtin)
+            est = check.get("estimate") or {}
+            print(f"case {builtin}: {est.get('passages')} passages, about {est.get('run_time_s')} s of solver time; "
+                  f"dt {est.get('dt_s')} s (stable up to {est.get('max_stable_dt_s', 0):.3g} s)")
+            for w in check["warnings"]:
+                print(f"  warning: {w['message']}")
+            job = c.submit(analysis, builtin=builtin)
+            if job.get("reused"):
+                print("an earlier job with the same case, analysis and solver version answers this one")
+            job = c.wait(job["id"], poll_s=0.5, on_progress=progress_bar)
+            if job["state"] != "succeeded":
+                print(f"job {job['state']}: {job['error']}")
+                return 1
+            print(f"job {job['id']} took {job['timings']['total_s']} s")
+            print_report(c.results(job["id"])["results"])
+            out.mkdir(parents=True, exist_ok=True)
+            (out / "results.csv").write_text(c.results_csv(job["id"]))
+            for kind in c.plots(job["id"]):
+                (out / f"{kind}.png").write_bytes(c.plot(job["id"], kind, "png"))
+            print(f"\nplots and results.csv written to {out}/")
+    finally:
+        server.stop()
+    return 0
