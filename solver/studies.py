@@ -257,6 +257,12 @@ def train_induced_resonance_kmh(case: Case, span: int | None = None) -> float:
     return _span_frequency_hz(b) * characteristic_interval(case) / KMH
 
 
+
+def case_resonance_speeds(case: Case) -> list[dict[str, Any]]:
+    """The case's resonance table for plots (paper Table 3; :func:`solver.resonance.resonance_speeds`),
+    each row also under ``name`` (its label), the key the service's plots annotate with."""
+    return [{"name": row["label"], **row} for row in resonance_speeds(case)]
+
 # ============================================================================ point sets
 def _rule(err: ValidationError) -> str:
     e = err.errors()[0]
@@ -619,7 +625,7 @@ def _reduce_deterministic(case: Case, analysis: DeterministicAnalysis, samples: 
         s = by_key[(c.index, MEAN_POINT)]
         rows.append({"speed_kmh": c.speed_kmh, "status": s.status, "error": s.error, **s.maxima})
     return {"kind": "deterministic", "case_hash": case.hash(), "monitored_span": monitored_span(case),
-            "speeds_kmh": analysis.speeds(), "rows": rows, "resonance_speeds": resonance_speeds(case),
+            "speeds_kmh": analysis.speeds(), "rows": rows, "resonance_speeds": case_resonance_speeds(case),
             "samples": failures}
 
 
@@ -770,7 +776,7 @@ def _reduce_stochastic(case: Case, analysis: StochasticAnalysis, samples: Sequen
         "code_limits": {k: {"response": resp, "limit": lim} for k, (resp, lim) in CODE_LIMITS.items()},
         "point_set": describe_point_set(case, analysis, ps), "tables": tables, "pdf": pdfs,
         "extreme_values": extremes, "random_resonance": None, "screening": None, "monte_carlo": None,
-        "resonance_speeds": resonance_speeds(mean_case(case, analysis)), "samples": failures,
+        "resonance_speeds": case_resonance_speeds(mean_case(case, analysis)), "samples": failures,
     }
     if analysis.random_resonance:
         out["random_resonance"], out["screening"] = _reduce_resonance(case, analysis, ps, resonance, infos)
@@ -851,7 +857,8 @@ def reduce(case: Case, analysis: DeterministicAnalysis | StochasticAnalysis, sam
 
 __all__ = [
     "MAX_SPEED_KMH", "MEAN_POINT", "RESPONSES", "Analysis", "Chunk", "DeterministicAnalysis", "MonteCarloSettings",
-    "Sample", "ScreeningSettings", "SpeedRange", "StochasticAnalysis", "analysis_adapter", "describe_point_set", "mean_case", "monitored_span",
+    "Sample", "ScreeningSettings", "SpeedRange", "StochasticAnalysis", "analysis_adapter", "case_resonance_speeds",
+    "describe_point_set", "mean_case", "monitored_span",
     "monte_carlo_point_set", "parse_analysis", "plan", "point_set", "reduce", "resonance_points", "run_chunk",
     "sample_cases", "train_induced_resonance_kmh",
 ]

@@ -312,6 +312,7 @@ def test_deterministic_analysis(case):
     assert res[("bridge_induced_vertical", 1, 1)]["speed_kmh"] == pytest.approx(81, abs=0.5)
     assert res[("bridge_induced_pitch", 1, 1)]["frequency_hz"] == pytest.approx(0.86, abs=0.005)
     assert st.train_induced_resonance_kmh(case) == pytest.approx(v_br["speed_kmh"], rel=1e-12)
+    assert all(x["name"] == x["label"] for x in r["resonance_speeds"])  # the key the service's plots annotate with
 
 
 def test_cancellation(case):
