@@ -76,10 +76,15 @@ def build_layout(case: Case) -> Layout:
     seg_span = [-1, *range(len(span_len)), -1]
     slab_start, slab_span = [], []
     ls = case.track.slab_length
-    for (a, b), span in zip(zip(edges[:-1], edges[1:]), seg_span):
+    for i, ((a, b), span) in enumerate(zip(zip(edges[:-1], edges[1:]), seg_span)):
         n = max(1, int(np.floor((b - a) / ls + 1e-9)))
         if n * ls > (b - a) + 1e-9:
-            raise ValueError(f"track.slab_length = {ls} m is longer than a {b - a:.3f} m span or segment")
+            if span >= 0:
+                raise ValueError(f"track.slab_length = {ls} m is longer than the {b - a:.3f} m span {span}")
+            # a short subgrade end: one slab against the bridge side, overhanging the rail end
+            slab_start.append(b - ls if i == 0 else a)
+            slab_span.append(-1)
+            continue
         gap = ((b - a) - n * ls) / n
         slab_start.extend(a + gap / 2 + i * (ls + gap) for i in range(n))
         slab_span.extend([span] * n)

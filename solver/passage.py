@@ -58,11 +58,11 @@ class Records:
 class Passage:
     """Arrays of one batch at one speed for the compiled kernel, and the run itself."""
 
-    def __init__(self, system: CoupledSystem, profile: Profile | None):
+    def __init__(self, system: CoupledSystem, profile: Profile | None, n_steps: int | None = None):
         self.sys = sysm = system
         s = sysm.case.settings
         self.dt = s.dt
-        self.n_steps = int(math.ceil(sysm.duration / self.dt))
+        self.n_steps = n_steps if n_steps is not None else int(math.ceil(sysm.duration / self.dt))
         self.decimation = s.output_decimation
         self.profile = profile
         S = sysm.S
@@ -188,31 +188,45 @@ class Passage:
         X = np.ascontiguousarray(X.T)
         return X, np.zeros_like(X)
 
-    def highest_frequency(self, X0: np.ndarray, V0: np.ndarray, iterations: int = 80) -> float:
-        """ω_max [rad/s] of the system linearised about the start state (power iteration, all samples).
-
-        Power iteration approaches |λ_max| from below; 3 % is added so the check errs safe.
-        """
+    def _spectral_radius(self, X0: np.ndarray, V0: np.ndarray, wrt: str, iterations: int) -> np.ndarray:
+        """Largest |eigenvalue| of ∂A/∂X or ∂A/∂V at the start state, per sample (power iteration)."""
         probe = np.random.default_rng(12345).standard_normal(X0.shape)
         base = self.accelerations(0.0, X0, V0)
         eps = 1e-8
         lam = np.zeros(X0.shape[0])
         for _ in range(iterations):
             probe /= np.linalg.norm(probe, axis=1, keepdims=True)
-            jac = (self.accelerations(0.0, X0 + eps * probe, V0) - base) / eps
+            moved = (X0 + eps * probe, V0) if wrt == "x" else (X0, V0 + eps * probe)
+            jac = (self.accelerations(0.0, *moved) - base) / eps
             lam = np.linalg.norm(jac, axis=1)
             probe = jac
+        return lam
+
+    def highest_rates(self, X0: np.ndarray, V0: np.ndarray, iterations: int = 150) -> tuple[float, float]:
+        """ω_max [rad/s] and the largest damping rate [1/s] of the system linearised at the start.
+
+        Power iteration approaches the largest eigenvalue from below and the contact stiffens
+        with load, so 10 % is added to both: the check errs on the safe side.
+        """
+        omega = np.sqrt(self._spectral_radius(X0, V0, "x", iterations).max()) * 1.10
+        damping = self._spectral_radius(X0, V0, "v", iterations).max() * 1.10
         self.accelerations(0.0, X0, V0)  # leave the wheel forces of the start state in self.P
-        return float(np.sqrt(lam.max()) * 1.03)
+        return float(omega), float(damping)
 
     # -------------------------------------------------------------- run
     def run(self, should_stop: Callable[[int], bool] | None = None,
-            progress: Callable[[int, int], None] | None = None) -> IntegrationResult:
-        """Integrate the passage in compiled blocks; progress and cancellation between blocks."""
+            progress: Callable[[int, int], None] | None = None, start: str = "static") -> IntegrationResult:
+        """Integrate the passage in compiled blocks; progress and cancellation between blocks.
+
+        ``start="static"`` begins in static equilibrium; ``"undeflected"`` drops the train
+        from an undeflected track (all DOFs zero), used to check that it settles.
+        """
         s = self.sys.case.settings
         X, V = self.initial_state()
-        omega = self.highest_frequency(X, V)
-        self.max_stable_dt = check_time_step(self.dt, omega, s.psi, s.phi)
+        if start == "undeflected":
+            X[...] = 0.0
+        omega, damping = self.highest_rates(X, V)
+        self.max_stable_dt = check_time_step(self.dt, omega, s.psi, s.phi, damping)
         self._set_shapes(0.0)
         A = self.accelerations(0.0, X, V)
         Ap = A.copy()  # eq. (15): the first step has no A_{n-2} term

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Callable, Sequence
 
 import numpy as np
@@ -30,13 +31,29 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Call
                    progress: Callable[[int, int], None] | None = None) -> list[Response]:
     """Integrate S samples (same geometry, any material values) at one speed in one run.
 
-    All arrays carry a trailing sample axis; the result is one `Response` per case.
+    All arrays carry a sample axis; the result is one `Response` per case.
     """
     speed = _check_speed(speed_kmh)
     system = CoupledSystem(list(cases), speed)
-    profile = build_profile(system.case, system)
-    passage = Passage(system, profile)
-    result = passage.run(should_stop=should_stop, progress=progress)
+    passage = Passage(system, build_profile(system.case, system))
+    return _responses(system, passage, passage.run(should_stop=should_stop, progress=progress), speed_kmh)
+
+
+def standing(case: Case, duration_s: float, *, start: str = "static") -> Response:
+    """The train standing still at its start position for ``duration_s`` (equilibrium checks).
+
+    ``start="static"`` begins in the computed static equilibrium (nothing should move);
+    ``start="undeflected"`` drops the train onto an undeflected track, which must settle
+    to wheel–rail forces of P0/2 per wheel.
+    """
+    if start not in ("static", "undeflected"):
+        raise ValueError("start must be 'static' or 'undeflected'")
+    system = CoupledSystem([case], 0.0)
+    passage = Passage(system, build_profile(case, system), n_steps=int(math.ceil(duration_s / case.settings.dt)))
+    return _responses(system, passage, passage.run(start=start), 0.0)[0]
+
+
+def _responses(system: CoupledSystem, passage: Passage, result, speed_kmh: float) -> list[Response]:
     if result.status == 1:
         raise Cancelled(result.message)
     rec = passage.rec
@@ -57,7 +74,7 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Call
             bridge_midspan_acceleration=rec.midspan_acceleration[:, q], carbody_acceleration=rec.carbody_acceleration[:, q],
             wheel_rail_force=rec.wheel_force[:, q], static_wheel_force=static[:, q], step_maxima=maxima,
             deck_filter_hz=case.settings.deck_filter_hz, ballastless=case.settings.ballastless, dt=passage.dt,
-            n_steps=passage.n_steps, max_stable_dt=passage.max_stable_dt, irregularity=profile,
+            n_steps=passage.n_steps, max_stable_dt=passage.max_stable_dt, irregularity=passage.profile,
             provenance={"solver_version": SOLVER_VERSION, "case_hash": case.hash(), "speed_kmh": float(speed_kmh)},
         ))
     return out

@@ -257,6 +257,7 @@ class CoupledSystem:
     # ------------------------------------------------------------------ kinematics
     @property
     def duration(self) -> float:
+        """Time for the passage [s] (first axle from the approach start to the last axle past the exit)."""
         return self.layout.travel / self.speed
 
     def axle_x(self, t: float) -> np.ndarray:

@@ -1,0 +1,128 @@
+"""The solver's contracts: case validation and JSON, stability and blow-up errors, every variant runs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from pydantic import ValidationError
+
+import solver
+from solver import Contact, Irregularity, MovingForceVehicle, Settings, SlabTrack, Span, SprungMassVehicle, Train
+from solver.case import Case
+
+
+def test_case_json_round_trip_and_hash_are_stable():
+    case = solver.paper_case()
+    again = Case.model_validate_json(case.model_dump_json())
+    assert again == case
+    assert again.hash() == case.hash()
+    assert case.with_values({"track.pad_stiffness": 6e7}).hash() != case.hash()
+
+
+def test_paths_set_every_element_and_refuse_unknown_names():
+    case = solver.paper_case().with_values({"train.vehicles[*].carbody_mass": 40e3, "bridges[2].damping_ratio": 0.02})
+    assert {v.carbody_mass for v in case.train.vehicles} == {40e3}
+    assert [b.damping_ratio for b in case.bridges] == [0.03, 0.03, 0.02, 0.03, 0.03]
+    assert case.get_path("bridges[2].damping_ratio") == 0.02
+    with pytest.raises(KeyError, match="track.pad_stifness"):
+        case.with_values({"track.pad_stifness": 1.0})
+
+
+@pytest.mark.parametrize("path, value, field", [
+    ("track.pad_stiffness", -1.0, "pad_stiffness"),
+    ("bridges[*].damping_ratio", 1.0, "damping_ratio"),
+    ("train.vehicles[*].carbody_mass", 0.0, "carbody_mass"),
+    ("bridges[*].length", -3.0, "length"),
+])
+def test_non_physical_values_are_refused_naming_the_field(path, value, field):
+    with pytest.raises(ValidationError) as err:
+        solver.paper_case().with_values({path: value})
+    assert field in str(err.value)
+
+
+def test_unknown_fields_and_inverted_bands_are_refused():
+    data = json.loads(solver.paper_case().model_dump_json())
+    data["track"]["pad_stifness"] = 1.0
+    with pytest.raises(ValidationError, match="pad_stifness"):
+        Case.model_validate(data)
+    with pytest.raises(ValidationError, match="wavelength_min"):
+        Irregularity(kind="spectrum", wavelength_min=50, wavelength_max=10)
+    with pytest.raises(ValidationError, match="rigid contact"):
+        solver.paper_case().model_copy(update={"contact": Contact(model="rigid")}).model_validate(
+            solver.paper_case().model_dump() | {"contact": {"model": "rigid"}})
+
+
+def test_unstable_time_step_is_refused_with_the_largest_stable_dt():
+    """Heavily damped high modes: dt = 5e-4 s is beyond the damped Zhai limit; the error says the limit."""
+    span = Span(damping_ratio=0.9, modes=9)
+    force = MovingForceVehicle(length=1.0, axle_offsets=[0.0], axle_loads=[1e5])
+    case = Case(train=Train(vehicles=[force]), track=None, bridges=[span],
+                settings=Settings(dt=5e-4, approach_length=1, exit_length=1, rail_end_margin=1))
+    with pytest.raises(solver.StabilityError) as err:
+        solver.simulate(case, 100.0)
+    assert 0 < err.value.max_stable_dt < 5e-4
+    assert "largest stable dt" in str(err.value)
+    ok = case.model_copy(update={"settings": case.settings.model_copy(update={"dt": 0.9 * err.value.max_stable_dt})})
+    assert np.isfinite(solver.simulate(ok, 100.0).maxima()["bridge_displacement_max"])
+
+
+def test_paper_default_time_step_is_stable_and_the_limit_is_reported():
+    resp = solver.simulate(solver.builtin_case("small"), 300.0)
+    assert resp.dt == 1e-4 < resp.max_stable_dt
+
+
+def test_blow_up_is_detected_and_raised_not_returned():
+    case = solver.builtin_case("small")
+    case = case.model_copy(update={"settings": case.settings.model_copy(update={"blowup_displacement": 1e-4})})
+    with pytest.raises(solver.BlowUpError, match="blew up"):
+        solver.simulate(case, 300.0)
+
+
+def test_speed_must_be_positive():
+    with pytest.raises(ValueError, match="speed_kmh"):
+        solver.simulate(solver.builtin_case("small"), 0.0)
+
+
+def _variants():
+    """Every vehicle × contact × track variant the solver supports."""
+    span = Span(modes=6)
+    short = Settings(approach_length=5, exit_length=2, rail_end_margin=3)
+    car = solver.presets.paper_vehicle()
+    sm = SprungMassVehicle(length=10, sprung_mass=2e4, suspension_stiffness=1e6, suspension_damping=2e4, unsprung_mass=1500)
+    massless = SprungMassVehicle(length=10, sprung_mass=2e4, suspension_stiffness=1e6, suspension_damping=2e4)
+    force = MovingForceVehicle(length=10, axle_offsets=[0, 2.5], axle_loads=[1.2e5, 1.2e5])
+    track = SlabTrack()
+    out = {}
+    for track_name, tr in (("slab", track), ("none", None)):
+        for contact in ("hertz", "linear"):
+            out[f"ten_dof/{contact}/{track_name}"] = Case(train=Train(vehicles=[car, car]), contact=Contact(model=contact),
+                                                          track=tr, bridges=[span], settings=short)
+            out[f"sprung/{contact}/{track_name}"] = Case(train=Train(vehicles=[sm, sm]), contact=Contact(model=contact),
+                                                         track=tr, bridges=[span], settings=short)
+        out[f"sprung/rigid/{track_name}"] = Case(train=Train(vehicles=[massless]), contact=Contact(model="rigid"), track=tr,
+                                                 bridges=[span], settings=short)
+        out[f"moving_force/{track_name}"] = Case(train=Train(vehicles=[force, force]), track=tr, bridges=[span],
+                                                 settings=short)
+    out["mixed/hertz/slab"] = Case(train=Train(vehicles=[car, force, car]), track=track, bridges=[span, span], settings=short)
+    return out
+
+
+VARIANTS = _variants()
+
+
+@pytest.mark.parametrize("name", sorted(VARIANTS))
+def test_every_variant_starts_in_equilibrium_and_bends_the_span_by_its_weight(name):
+    """Conformance: each variant (1) starts in static equilibrium (nothing moves at rest), and
+    (2) at a crawl bends the span like its static axle loads do (within 3 %: slow speed, track spreading)."""
+    case = VARIANTS[name].model_copy(update={"irregularity": Irregularity(kind="none")})
+    rest = solver.standing(case, 0.2)
+    assert np.max(np.abs(rest.wheel_rail_force - rest.static_wheel_force[:, None])) < 1e-6 * rest.static_wheel_force.max()
+    assert np.max(np.ptp(rest.bridge_midspan_displacement, axis=1)) < 1e-12
+    crawl = solver.simulate(case, 20.0)
+    L, ei = case.bridges[0].length, case.bridges[0].elastic_modulus * case.bridges[0].second_moment
+    heaviest = 2 * rest.static_wheel_force.max()
+    single = heaviest * L ** 3 / (48 * ei)
+    assert crawl.maxima()["bridge_displacement_max"] > 0.97 * single  # at least one axle load at midspan
+    assert np.all(np.isfinite(crawl.wheel_rail_force))
