@@ -156,7 +156,9 @@ class StochasticAnalysis(_SpeedsMixin):
     n_points: int = Field(144, ge=1, le=MAX_POINTS)
     method: Literal["glp", "mc"] = "glp"
     r0_squared: float | None = Field(1.2, gt=0, allow_inf_nan=False, description="sphere sieving, eq. 23")
-    lam: float | None = Field(None, gt=0, allow_inf_nan=False, description="truncation of the affine map, eq. 24")
+    lam: float | None = Field(3.0, gt=0, allow_inf_nan=False, description=(
+        "truncation λ of the affine map, eq. 24; 3 reproduces the paper's spread of resonant speeds "
+        "(225.7-455.9 km/h, Fig. 12); null = inverse-CDF map"))
     rearrange: bool = Field(False, description="GF-discrepancy rearrangement of the points")
     seed: int = Field(0, ge=0)
     pdf_speeds_kmh: list[Speed] = Field(default_factory=lambda: [340.0])
