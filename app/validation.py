@@ -74,10 +74,10 @@ def _stability(case: Case, speed_kmh: float) -> tuple[int, int, float, dict[str,
     system = CoupledSystem([case], speed_kmh * KMH)
     passage = Passage(system, build_profile(case, system))
     x, v = passage.initial_state()
-    omega = passage.highest_frequency(x, v)
+    omega, damping = passage.highest_rates(x, v)  # what Passage.run checks before it integrates
     s = case.settings
     try:
-        dt_max = check_time_step(s.dt, omega, s.psi, s.phi)
+        dt_max = check_time_step(s.dt, omega, s.psi, s.phi, damping)
         return passage.n_steps, system.blocks.n, dt_max, None
     except solver.StabilityError as exc:
         return passage.n_steps, system.blocks.n, exc.max_stable_dt, _err(
