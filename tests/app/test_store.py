@@ -1,0 +1,73 @@
+"""The store: migrations match the models, arrays round-trip exactly, a sample is stored once, results are checked."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from alembic import command
+from sqlalchemy.exc import IntegrityError
+
+from app.arrays import pack, unpack
+from app.db import Database
+from app.migrate import alembic_config, upgrade
+from app.models import CaseRow, Job, ResultRow, SampleRow, Team
+from app import store
+
+
+@pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
+def test_migrations_create_exactly_the_models(backend: str, request: pytest.FixtureRequest, tmp_path) -> None:
+    url = f"sqlite:///{tmp_path / 'm.db'}" if backend == "sqlite" else request.getfixturevalue("pg_url")
+    if backend == "postgresql":
+        from sqlalchemy import create_engine, text
+
+        engine = create_engine(url)
+        with engine.begin() as conn:
+            conn.execute(text("DROP SCHEMA public CASCADE; CREATE SCHEMA public"))
+        engine.dispose()
+    upgrade(url)
+    command.check(alembic_config(url))  # raises when the models and the migrated schema differ
+
+
+@pytest.mark.parametrize("dtype", ["<f8", "<f4", "<i8"])
+def test_arrays_round_trip_with_dtype_and_shape(dtype: str) -> None:
+    a = (np.random.default_rng(1).standard_normal((3, 500)) * 1e3).astype(dtype)
+    p = pack(a)
+    assert p.shape == [3, 500] and p.dtype == dtype and len(p.data) < a.nbytes * 1.01
+    b = unpack(p.dtype, p.shape, p.codec, p.data)
+    assert b.dtype == a.dtype and np.array_equal(a, b)
+
+
+def _job(db: Database) -> str:
+    with db.transaction() as s:
+        team = Team(name="t")
+        s.add(team)
+        s.flush()
+        case = CaseRow(team_id=team.id, name="c", hash="h", canonical_json="{}")
+        s.add(case)
+        s.flush()
+        job = Job(team_id=team.id, case_id=case.id, case_hash="h", analysis_json="{}", analysis_hash="a",
+                  solver_version="0", kind="deterministic")
+        s.add(job)
+        s.flush()
+        return job.id
+
+
+def test_a_sample_is_stored_once_and_results_carry_a_checksum(tmp_path) -> None:
+    url = f"sqlite:///{tmp_path / 's.db'}"
+    upgrade(url)
+    db = Database(url)
+    job_id = _job(db)
+    row = dict(job_id=job_id, chunk=0, point=-1, speed_kmh=250.0, kind="deterministic", status="ok")
+    with db.transaction() as s:
+        s.add(SampleRow(**row))
+    with pytest.raises(IntegrityError), db.transaction() as s:
+        s.add(SampleRow(**row))
+    with db.transaction() as s:
+        job = s.get(Job, job_id)
+        store.write_result(s, job, {"kind": "deterministic", "rows": []}, None)
+    with db.transaction() as s:
+        assert store.read_result(s, job_id)["results"]["kind"] == "deterministic"
+        s.get(ResultRow, job_id).body = s.get(ResultRow, job_id).body.replace("deterministic", "stochastic")
+    with pytest.raises(store.IntegrityError), db.transaction() as s:
+        store.read_result(s, job_id)
+    db.dispose()
