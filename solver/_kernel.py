@@ -90,11 +90,11 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
      n_ax) = ip[0], ip[1], ip[2], ip[3], ip[4], ip[5], ip[6], ip[7], ip[8], ip[9], ip[10], ip[11], ip[12]
     speed, k_lin, surf_scale, prof_x0, prof_dx = fp[0], fp[1], fp[2], fp[3], fp[4]
     (shT, slT, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
-     rail_om2, rail_scale, kp, cp, f_slab, f_shape, f_start, slab_span, slab_span_off, slab_span_n, span_off,
+     rail_om2, rail_scale, kp, cp, f_shapeT, f_start, slab_span, slab_span_off, slab_span_n, span_off,
      layer_ss, layer_sb, layer_bb, layer_k, layer_c, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
      ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux, z0, z0s, cq, cb) = arr
     S = X.shape[0]
-    n_s = f_shape.shape[1]
+    n_s = f_shapeT.shape[0]
     for a in range(n_ax):
         z0[a], z0s[a] = _profile(prof_x0, prof_dx, prof_z, axle_x0[a] + speed * t)
     for s in range(S):
@@ -146,12 +146,13 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
             ks, cs = kp[s], cp[s]
             for j in range(slab1 - slab0):
                 cq[j] = ks * Xs[slab0 + j] + cs * Vs[slab0 + j]
-            for i in range(n_f):  # F_rsz = k_p (Z_r − Z_s) + c_p (Ż_r − Ż_s) (eq. 12)
-                j0 = f_slab[i] * n_s
-                u = 0.0
+            for i in range(n_f):
+                wp[i] *= 0.5
+            for sl in range(f_start.size - 1):  # F_rsz = k_p (Z_r − Z_s) + c_p (Ż_r − Ż_s) (eq. 12)
                 for m in range(n_s):
-                    u += f_shape[i, m] * cq[j0 + m]
-                wp[i] = 0.5 * wp[i] - u
+                    c = cq[sl * n_s + m]
+                    for i in range(f_start[sl], f_start[sl + 1]):
+                        wp[i] -= f_shapeT[m, i] * c
         w_aux[:, :] = scipy.fft.dst(w_pad, type=1, axis=1)
     for s in range(S):
         Xs, Vs, As, Ps = X[s], V[s], A[s], P[s]
@@ -165,11 +166,12 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                 As[k] = rs * (surf_scale * g - 0.5 * wa[k]) - rail_om2[s, k] * Xs[k]
             for j in range(slab0, span1):
                 As[j] = 0.0
-            for i in range(n_f):  # two rails load each slab (eq. 6)
-                j0 = slab0 + f_slab[i] * n_s
-                f2 = 2.0 * wp[i]
+            for sl in range(f_start.size - 1):  # two rails load each slab (eq. 6)
                 for m in range(n_s):
-                    As[j0 + m] += f_shape[i, m] * f2
+                    f = 0.0
+                    for i in range(f_start[sl], f_start[sl + 1]):
+                        f += f_shapeT[m, i] * wp[i]
+                    As[slab0 + sl * n_s + m] += 2.0 * f
             # F_sbz between slabs and spans or subgrade (eq. 12), aggregated per slab and span
             lk, lc = layer_k[s], layer_c[s]
             for j in range(slab1 - slab0):

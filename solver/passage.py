@@ -94,13 +94,13 @@ class Passage:
         by_sample = lambda a: f64(np.asarray(a).T)  # noqa: E731  system arrays are (n, S)
         e = np.zeros(0, np.int64)
         if sysm.has_track:
-            track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp), i64(lay.fastener_slab),
-                     f64(sysm.fastener_shape), i64(sysm.fastener_start), i64(lay.slab_span), i64(sysm.slab_span_offset),
+            track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp),
+                     f64(sysm.fastener_shape.T), i64(sysm.fastener_start), i64(lay.slab_span), i64(sysm.slab_span_offset),
                      i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss), f64(sysm.layer_sb),
                      f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c), by_sample(sysm.slab_om2),
                      f64(sysm.slab_scale))
         else:
-            track = (z(S, 0), z(S), z(S), z(S), e, z(0, 1), e, e, e, e, i64(sysm.span_offsets), z(0, 1, 1), z(0, 1, 1),
+            track = (z(S, 0), z(S), z(S), z(S), z(1, 0), np.zeros(1, np.int64), e, e, e, i64(sysm.span_offsets), z(0, 1, 1), z(0, 1, 1),
                      z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
         ten = sysm.ten
         if ten is not None:
