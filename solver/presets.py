@@ -48,10 +48,13 @@ def paper_train(n_vehicles: int = 8) -> Train:
 def paper_case(irregularity: bool = True) -> Case:
     """The paper's case (§6.1, Table 1): 8 cars over 5 simply supported 32.5 m spans on slab track.
 
-    The irregularity is a German low-interference sample, 1–120 m (paper Fig. 3 gives no
-    spectrum name; domain §1.2), seed 0. ``irregularity=False`` gives the smooth track.
+    The irregularity is a TB/T 3352-2014 (Chinese ballastless) sample, 1–120 m, seed 0. The
+    paper names no spectrum; this one reproduces its deterministic Table 4 column (0.085 g
+    at 300 km/h vs 0.083 g, 0.170 g at 340 km/h vs 0.169 g, raw midspan acceleration), while
+    the German low-interference spectrum (2.6 mm RMS) doubles the car-body response.
+    ``irregularity=False`` gives the smooth track.
     """
-    irr = Irregularity(kind="spectrum", spectrum="german_low", wavelength_min=1.0, wavelength_max=120.0, seed=0)
+    irr = Irregularity(kind="spectrum", spectrum="chinese", wavelength_min=1.0, wavelength_max=120.0, seed=0)
     return Case(
         name="paper: 8 cars over 5 x 32.5 m spans",
         train=paper_train(8),
