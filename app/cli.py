@@ -191,7 +191,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--builtin", default="paper", help="built-in case (paper, small, hslm-a1, …)")
     s.add_argument("--sweep", type=_sweep, default=_sweep("200:400:10"), help="FROM:TO:STEP km/h")
     s.add_argument("--workers", type=int)
-    s.add_argument("-o", "--output", default="tsb-demo", help="folder for the plots and CSV")
+    s.add_argument("-o", "--output", default="tsb-data/demo", help="folder for the plots and CSV")
     s.set_defaults(func=cmd_demo)
 
     s = sub.add_parser("submit", help="submit a job")

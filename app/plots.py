@@ -89,6 +89,7 @@ def speed_response(src: Source, fig: Figure, **_: Any) -> None:
         if not rows:
             raise PlotUnavailable("every passage failed")
         cols = [c for c in DET_COLUMNS if rows[0].get(c[0]) is not None]
+        fig.set_size_inches(8, 1.2 + 2.0 * len(cols))
         axes = np.atleast_1d(fig.subplots(len(cols), 1, sharex=True))
         v = [x["speed_kmh"] for x in rows]
         for ax, (key, label, unit, scale) in zip(axes, cols):
@@ -96,10 +97,11 @@ def speed_response(src: Source, fig: Figure, **_: Any) -> None:
             if key == "bridge_acceleration_max" and rows[0].get("bridge_acceleration_filtered_max") is not None:
                 ax.plot(v, [x["bridge_acceleration_filtered_max"] for x in rows], "s--", ms=3, label="≤ 30 Hz")
                 ax.legend(fontsize=7)
-            ax.set_ylabel(f"{label} [{unit}]", fontsize=8)
+            ax.set_ylabel(f"{label}\n[{unit}]", fontsize=8)
             _resonance_lines(ax, src, min(v), max(v))
     else:
         names = list(r["tables"])
+        fig.set_size_inches(8, 1.2 + 2.0 * len(names))
         axes = np.atleast_1d(fig.subplots(len(names), 1, sharex=True))
         for ax, name in zip(axes, names):
             rows = r["tables"][name]
@@ -112,7 +114,7 @@ def speed_response(src: Source, fig: Figure, **_: Any) -> None:
             ax.plot(v, mean, "o-", ms=3, label="mean")
             det = [np.nan if x["deterministic"] is None else x["deterministic"] * scale for x in rows]
             ax.plot(v, det, "k^--", ms=3, label="deterministic")
-            ax.set_ylabel(f"max {label} [{unit}]", fontsize=8)
+            ax.set_ylabel(f"max {label}\n[{unit}]", fontsize=8)
             _resonance_lines(ax, src, float(v.min()), float(v.max()))
         axes[0].legend(fontsize=7)
     axes[-1].set_xlabel("train speed [km/h]")

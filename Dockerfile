@@ -1,0 +1,15 @@
+# tsb service image: the API (`tsb serve`) and the Celery worker (`tsb worker`) run from it.
+FROM python:3.11-slim
+
+ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 PIP_NO_CACHE_DIR=1 \
+    NUMBA_CACHE_DIR=/tmp/numba-cache MPLCONFIGDIR=/tmp/matplotlib
+WORKDIR /srv/tsb
+COPY pyproject.toml README.md alembic.ini ./
+COPY alembic ./alembic
+COPY solver ./solver
+COPY app ./app
+COPY worker ./worker
+RUN pip install -e . && useradd --system --uid 1000 tsb
+USER tsb
+EXPOSE 8000
+CMD ["tsb", "serve", "--host", "0.0.0.0", "--port", "8000"]

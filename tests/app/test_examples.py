@@ -1,0 +1,32 @@
+"""The example files in examples/ are valid cases and analyses that plan into chunks."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+import solver
+from solver import studies
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+
+
+@pytest.mark.parametrize("name", ["paper-case.json", "small-case.json"])
+def test_example_cases_validate(name: str) -> None:
+    case = solver.Case.model_validate_json((EXAMPLES / name).read_text())
+    assert case.bridges and case.train.vehicles
+
+
+@pytest.mark.parametrize("name,case,n", [("paper-deterministic.json", "small-case.json", 21),
+                                         ("small-stochastic.json", "small-case.json", None)])
+def test_example_analyses_plan(name: str, case: str, n: int | None) -> None:
+    analysis = studies.parse_analysis(json.loads((EXAMPLES / name).read_text()))
+    chunks = studies.plan(solver.Case.model_validate_json((EXAMPLES / case).read_text()), analysis)
+    assert len(chunks) == n if n is not None else len(chunks) > len(analysis.speeds())
+
+
+def test_paper_stochastic_example_is_the_papers_study() -> None:
+    a = studies.parse_analysis(json.loads((EXAMPLES / "paper-stochastic.json").read_text()))
+    assert a.n_points == 144 and a.speeds() == [300.0 + 10 * i for i in range(11)] and a.pdf_speeds_kmh == [340.0]
