@@ -24,10 +24,11 @@ KEYS = ("bridge_displacement_max", "bridge_acceleration_filtered_max", "bridge_a
 
 
 def refined(case: solver.Case) -> dict[str, solver.Case]:
-    n_r = CoupledSystem([case], 1.0).n_r
+    probe = CoupledSystem([case], 1.0)
+    n_r, n_f = probe.n_r, probe.n_f
     tr, st = case.track, case.settings
     return {
-        "rail modes x2": case.model_copy(update={"track": tr.model_copy(update={"rail_modes": min(2 * n_r, 4000)})}),
+        "rail modes x2 (cap N_f)": case.model_copy(update={"track": tr.model_copy(update={"rail_modes": min(2 * n_r, n_f)})}),
         "slab modes x2": case.model_copy(update={"track": tr.model_copy(update={"slab_modes": 2 * tr.slab_modes})}),
         "bridge modes x2": case.model_copy(update={"bridges": [b.model_copy(update={"modes": 2 * b.modes})
                                                                 for b in case.bridges]}),

@@ -154,7 +154,7 @@ class SlabTrack(_Model):
     layer_stiffness: PositiveFloat = Field(3.0e9, description="per unit length [N/m^2], domain §5.1(a)")
     layer_damping: NonNegativeFloat = Field(1.66e5, description="per unit length [N s/m^2], domain §5.1(a)")
     supports_per_slab: int = Field(0, ge=0, description="layer support points per slab; 0 = one under each fastener")
-    rail_modes: int | None = Field(None, ge=1, description="None = half the fastener spans of the rail (domain §5.3)")
+    rail_modes: int | None = Field(None, ge=1, description="None = 3/4 of the fasteners of the rail (converged; domain §5.3 uses 1/2)")
     slab_modes: int = Field(6, ge=2, le=20, description="2 rigid-body + flexural modes (eqs 7–8)")
 
     @property
@@ -182,7 +182,7 @@ class Irregularity(_Model):
     wavelength_max: PositiveFloat = 120.0
     seed: int = 0
     n_components: int = Field(2000, ge=10, le=20000)
-    x: list[float] | None = Field(None, description="profile abscissa along the track [m]")
+    x: list[float] | None = Field(None, description="profile abscissa from the start of the first span [m]")
     z: list[float] | None = Field(None, description="profile [m], positive = dip (downward, as Z)")
 
     @model_validator(mode="after")

@@ -30,11 +30,16 @@ def build_profile(case: Case, system: CoupledSystem) -> Profile | None:
         return None
     lay = system.layout
     length = lay.first_axle_start + lay.travel + 1.0
+    bridge_start = float(lay.span_start[0])
     if irr.kind == "spectrum":
-        prof = sample_profile(irr.spectrum, length, wavelength_min=irr.wavelength_min, wavelength_max=irr.wavelength_max,
-                              n_components=irr.n_components, seed=irr.seed, dx=min(0.05, irr.wavelength_min / 4))
+        # sampled in coordinates from the first span, so the bridges see the same profile
+        # whatever the approach length
+        rel = sample_profile(irr.spectrum, length, wavelength_min=irr.wavelength_min, wavelength_max=irr.wavelength_max,
+                             n_components=irr.n_components, seed=irr.seed, dx=min(0.05, irr.wavelength_min / 4),
+                             x_start=-bridge_start)
     else:
-        prof = profile_from_points(np.asarray(irr.x), np.asarray(irr.z))
+        rel = profile_from_points(np.asarray(irr.x), np.asarray(irr.z))
+    prof = Profile(np.asarray(rel.x) + bridge_start, np.asarray(rel.z))
     start = lay.first_axle_start
     return prof.ramped(start, start + 0.5 * case.settings.approach_length)
 

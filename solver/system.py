@@ -87,7 +87,10 @@ class CoupledSystem:
         if self.has_track:
             tr = self.case.track
             self.n_f = lay.fastener_x.size
-            self.n_r = tr.rail_modes or (self.n_f + 1) // 2  # domain §5.3: half the fastener spans
+            # Default: 3/4 of the modes the fastener grid resolves. The domain §5.3 rule (half) moves the
+            # paper-case peak wheel force by 2 % against the full N_f basis; 3/4 is within 0.1 %
+            # (benchmarks/convergence.py).
+            self.n_r = tr.rail_modes or (3 * self.n_f) // 4
             if self.n_r > self.n_f:
                 raise ValueError(f"track.rail_modes = {self.n_r} exceeds the {self.n_f} fasteners of the rail")
             self.n_s = tr.slab_modes

@@ -47,3 +47,16 @@ def test_last_car_is_excited_more_than_the_first_at_resonance(sweep):
     (paper: 1.48× with its irregularity; here the smooth track must give clearly > 1)."""
     a = np.abs(sweep[340.0].carbody_acceleration)
     assert a[-1].max() > 1.2 * a[0].max()
+
+
+def test_paper_case_with_irregularity_is_in_the_range_of_table_4():
+    """Table 4/5 deterministic values at 340 km/h: 0.169 g deck (raw midspan) and 0.031 g car body.
+
+    The paper's irregularity sample is not published: seeds 0–2 of the TB/T 3352 spectrum give
+    0.142–0.170 g, so the bounds are ±30 % for the deck and 0.5–1.5× for the car body.
+    """
+    m = solver.simulate(solver.paper_case(), 340.0).maxima()
+    g = 9.81
+    assert 0.7 * 0.169 < m["bridge_acceleration_max"] / g < 1.3 * 0.169
+    assert 0.5 * 0.031 < m["carbody_acceleration_max"] / g < 1.5 * 0.031
+    assert m["bridge_displacement_max"] == pytest.approx(3.1e-3, rel=0.05)
