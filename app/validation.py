@@ -13,11 +13,8 @@ from sqlalchemy.orm import Session
 
 import solver
 from solver import Case, studies
-from solver.integrate import check_time_step
 from solver.irregularity import check_band
-from solver.passage import Passage, build_profile
 from solver.simulate import KMH
-from solver.system import CoupledSystem
 
 from .cases import stored_case
 from .config import Settings
@@ -70,18 +67,11 @@ def _speeds(case: Case, analysis: Any) -> tuple[list[float], int]:
 
 
 def _stability(case: Case, speed_kmh: float) -> tuple[int, int, float, dict[str, Any] | None]:
-    """(steps, degrees of freedom, largest stable dt, error or None) of one passage, from the assembled system."""
-    system = CoupledSystem([case], speed_kmh * KMH)
-    passage = Passage(system, build_profile(case, system))
-    x, v = passage.initial_state()
-    omega, damping = passage.highest_rates(x, v)  # what Passage.run checks before it integrates
-    s = case.settings
-    try:
-        dt_max = check_time_step(s.dt, omega, s.psi, s.phi, damping)
-        return passage.n_steps, system.blocks.n, dt_max, None
-    except solver.StabilityError as exc:
-        return passage.n_steps, system.blocks.n, exc.max_stable_dt, _err(
-            "case.settings.dt", "stability", str(exc), max_stable_dt=exc.max_stable_dt, speed_kmh=speed_kmh)
+    """(steps, degrees of freedom, largest stable dt, error or None) of one passage (the solver's dry run)."""
+    rep = solver.check_stability(case, speed_kmh)
+    error = None if rep.stable else _err("case.settings.dt", "stability", rep.message,
+                                         max_stable_dt=rep.max_stable_dt, speed_kmh=speed_kmh)
+    return rep.n_steps, rep.n_dof, rep.max_stable_dt, error
 
 
 def _band_warnings(case: Case, speeds: list[float]) -> list[dict[str, Any]]:

@@ -97,15 +97,20 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
     n_s = f_shapeT.shape[0]
     for a in range(n_ax):
         z0[a], z0s[a] = _profile(prof_x0, prof_dx, prof_z, axle_x0[a] + speed * t)
+    # ---- running surface under the axles (shape rows read once for the whole batch)
+    for s in range(S):
+        for a in range(n_ax):
+            sv[s, a] = z0[a]
+    for k in range(n_surf):
+        row = shT[k]
+        for s in range(S):
+            xk = X[s, surf0 + k]
+            us = sv[s]
+            for a in range(n_ax):
+                us[a] += row[a] * xk
     for s in range(S):
         Xs, Vs, As, Ps, us = X[s], V[s], A[s], P[s], sv[s]
-        # ---- running surface under the axles and contact forces (eq. 12)
-        for a in range(n_ax):
-            us[a] = z0[a]
-        for k in range(n_surf):
-            xk = Xs[surf0 + k]
-            for a in range(n_ax):
-                us[a] += shT[k, a] * xk
+        # ---- contact forces (eq. 12)
         for a in range(n_ax):
             d = wheel_dof[a]
             if d >= 0:
@@ -154,16 +159,19 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                     for i in range(f_start[sl], f_start[sl + 1]):
                         wp[i] -= f_shapeT[m, i] * c
         w_aux[:, :] = scipy.fft.dst(w_pad, type=1, axis=1)
+    if has_track:
+        for k in range(n_r):  # rail modes, eq. (5); shape rows read once for the whole batch
+            row = shT[k]
+            for s in range(S):
+                Ps = P[s]
+                g = 0.0
+                for a in range(n_ax):
+                    g += row[a] * Ps[a]
+                A[s, k] = rail_scale[s] * (surf_scale * g - 0.5 * w_aux[s, k]) - rail_om2[s, k] * X[s, k]
     for s in range(S):
         Xs, Vs, As, Ps = X[s], V[s], A[s], P[s]
         if has_track:
-            wa, wp = w_aux[s], w_pad[s]
-            rs = rail_scale[s]
-            for k in range(n_r):  # eq. (5)
-                g = 0.0
-                for a in range(n_ax):
-                    g += shT[k, a] * Ps[a]
-                As[k] = rs * (surf_scale * g - 0.5 * wa[k]) - rail_om2[s, k] * Xs[k]
+            wp = w_pad[s]
             for j in range(slab0, span1):
                 As[j] = 0.0
             for sl in range(f_start.size - 1):  # two rails load each slab (eq. 6)

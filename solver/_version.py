@@ -1,3 +1,4 @@
 """Solver version stamped on every stored result."""
 
-SOLVER_VERSION = "0.1.0"
+# Bump whenever results change: the service reuses finished jobs with the same version.
+SOLVER_VERSION = "0.2.0"

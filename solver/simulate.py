@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
 
 from ._version import SOLVER_VERSION
 from .case import Case
-from .errors import SolverError
+from .errors import SolverError, StabilityError
+from .integrate import check_time_step
 from .passage import Passage, build_profile
 from .response import Response
 from .system import CoupledSystem
@@ -37,6 +39,36 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float, *, should_stop: Call
     system = CoupledSystem(list(cases), speed)
     passage = Passage(system, build_profile(system.case, system))
     return _responses(system, passage, passage.run(should_stop=should_stop, progress=progress), speed_kmh)
+
+
+@dataclass(frozen=True)
+class StabilityReport:
+    """A passage's steps and DOFs, its time step against the largest stable one."""
+
+    n_steps: int
+    n_dof: int
+    dt: float
+    max_stable_dt: float
+    stable: bool
+    message: str
+
+
+def check_stability(case: Case, speed_kmh: float) -> StabilityReport:
+    """The dry-run stability check of one passage, as `simulate` does before it integrates.
+
+    Assembles the system at the start state, estimates its highest frequency and damping
+    rate and compares dt with the Zhai limit; never raises for an unstable dt.
+    """
+    system = CoupledSystem([case], _check_speed(speed_kmh))
+    passage = Passage(system, build_profile(case, system))
+    x, v = passage.initial_state()
+    omega, damping = passage.highest_rates(x, v)
+    s = case.settings
+    try:
+        dt_max, message = check_time_step(s.dt, omega, s.psi, s.phi, damping), "stable"
+    except StabilityError as exc:
+        dt_max, message = exc.max_stable_dt, str(exc)
+    return StabilityReport(passage.n_steps, system.blocks.n, s.dt, dt_max, s.dt <= dt_max, message)
 
 
 def standing(case: Case, duration_s: float, *, start: str = "static") -> Response:

@@ -126,3 +126,13 @@ def test_every_variant_starts_in_equilibrium_and_bends_the_span_by_its_weight(na
     single = heaviest * L ** 3 / (48 * ei)
     assert crawl.maxima()["bridge_displacement_max"] > 0.97 * single  # at least one axle load at midspan
     assert np.all(np.isfinite(crawl.wheel_rail_force))
+
+
+def test_check_stability_reports_without_integrating():
+    rep = solver.check_stability(solver.builtin_case("small"), 300.0)
+    assert rep.stable and rep.dt == 1e-4 < rep.max_stable_dt and rep.n_steps > 10000 and rep.n_dof > 100
+    case = solver.builtin_case("small")
+    bad = case.model_copy(update={"settings": case.settings.model_copy(update={"dt": 2 * rep.max_stable_dt})})
+    rep_bad = solver.check_stability(bad, 300.0)
+    assert not rep_bad.stable and "largest stable dt" in rep_bad.message
+    assert rep_bad.max_stable_dt == pytest.approx(rep.max_stable_dt, rel=1e-6)
