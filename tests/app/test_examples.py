@@ -13,10 +13,11 @@ from solver import studies
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
 
-@pytest.mark.parametrize("name", ["paper-case.json", "small-case.json"])
-def test_example_cases_validate(name: str) -> None:
+@pytest.mark.parametrize("name,builtin", [("paper-case.json", "paper"), ("small-case.json", "small")])
+def test_example_cases_are_the_built_in_cases(name: str, builtin: str) -> None:
+    """The example files are what `solver.builtin_case` builds, so they cannot drift from it."""
     case = solver.Case.model_validate_json((EXAMPLES / name).read_text())
-    assert case.bridges and case.train.vehicles
+    assert case == solver.builtin_case(builtin)
 
 
 @pytest.mark.parametrize("name,case,n", [("paper-deterministic.json", "small-case.json", 21),
