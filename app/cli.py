@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
+from solver.cli import add_solver_commands
+
 from .client import ApiError, Client
 
 DEFAULT_URL = "http://127.0.0.1:8000"
@@ -232,12 +234,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("job")
     s.set_defaults(func=cmd_cancel)
 
-    try:
-        from solver.cli import add_solver_commands
-    except ImportError:
-        pass  # the solver's own commands (simulate, sweep, resonance) arrive with solver/cli.py
-    else:
-        add_solver_commands(sub)
+    add_solver_commands(sub)  # simulate, sweep, resonance: the solver alone, no service needed
     return p
 
 
