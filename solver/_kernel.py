@@ -17,7 +17,8 @@ import scipy.fft
 STATUS_DONE, STATUS_BLOWUP = 0, -1
 _RENORMALISE_EVERY = 2000  # steps between exact recomputations of the rotated rail shapes
 
-jit = nb.njit(cache=True, fastmath=True)
+# Fast-math without 'nnan'/'ninf': the blow-up check must still see NaN and Inf.
+jit = nb.njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
 
 
 @jit

@@ -136,3 +136,21 @@ def test_check_stability_reports_without_integrating():
     rep_bad = solver.check_stability(bad, 300.0)
     assert not rep_bad.stable and "largest stable dt" in rep_bad.message
     assert rep_bad.max_stable_dt == pytest.approx(rep.max_stable_dt, rel=1e-6)
+
+
+def test_nan_in_the_state_is_caught_as_blow_up():
+    """A NaN anywhere in the state must end the run as a blow-up (fast-math must not hide it)."""
+    from solver import _kernel as K
+    from solver.passage import Passage, build_profile
+    from solver.system import CoupledSystem
+
+    case = solver.builtin_case("small")
+    system = CoupledSystem([case], 300 / 3.6)
+    p = Passage(system, build_profile(case, system))
+    X, V = p.initial_state()
+    p._set_shapes(0.0)
+    A = p.accelerations(0.0, X, V)
+    X[0, system.span_dofs.start] = np.nan
+    status, step = K.run_steps(0, 400, p.dt, 0.5, 0.5, 0.5, X, V, A, A.copy(), p.P, p.sv, p.ip, p.fp, p.arr, p.geo,
+                               p.obs, p._recs(), p.decimation)
+    assert status == K.STATUS_BLOWUP and step <= 200
