@@ -32,6 +32,16 @@ class Settings:
     max_speed_kmh: float = 600.0
     max_passages: int = 20_000
     history_points: int = 4000
+    max_steps_per_passage: int = 2_000_000  # integration steps of one passage
+    max_history_bytes: int = 2_000_000_000  # stored histories of one job (uncompressed float64)
+    max_active_jobs_per_team: int = 20  # queued + running + reducing
+    submit_rate_per_min: float = 60.0  # job submissions per API key: token bucket refill ...
+    submit_burst: int = 20  # ... and size
+    chunk_heartbeat_s: float = 5.0  # a running chunk refreshes its heartbeat this often
+    chunk_lease_s: float = 120.0  # the reaper retries a running chunk whose heartbeat is older
+    chunk_max_attempts: int = 3  # after that many starts the job fails
+    reaper_interval_s: float = 15.0  # 0: no reaper thread in the API process
+    db_retry_s: float = 10.0  # transient database errors are retried with backoff for this long
     extra: dict[str, str] = field(default_factory=dict)
 
     @property
@@ -57,4 +67,14 @@ def load_settings() -> Settings:
         max_speed_kmh=_float("TSB_MAX_SPEED_KMH", 600.0),
         max_passages=_int("TSB_MAX_PASSAGES", 20_000),
         history_points=_int("TSB_HISTORY_POINTS", 4000),
+        max_steps_per_passage=_int("TSB_MAX_STEPS_PER_PASSAGE", 2_000_000),
+        max_history_bytes=_int("TSB_MAX_HISTORY_BYTES", 2_000_000_000),
+        max_active_jobs_per_team=_int("TSB_MAX_ACTIVE_JOBS_PER_TEAM", 20),
+        submit_rate_per_min=_float("TSB_SUBMIT_RATE_PER_MIN", 60.0),
+        submit_burst=_int("TSB_SUBMIT_BURST", 20),
+        chunk_heartbeat_s=_float("TSB_CHUNK_HEARTBEAT_S", 5.0),
+        chunk_lease_s=_float("TSB_CHUNK_LEASE_S", 120.0),
+        chunk_max_attempts=_int("TSB_CHUNK_MAX_ATTEMPTS", 3),
+        reaper_interval_s=_float("TSB_REAPER_INTERVAL_S", 15.0),
+        db_retry_s=_float("TSB_DB_RETRY_S", 10.0),
     )

@@ -2,20 +2,53 @@
 
 from __future__ import annotations
 
+import logging
+import random
+import time
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator, TypeVar
 
 from sqlalchemy import Engine, create_engine, event
 from sqlalchemy.engine import make_url
+from sqlalchemy.exc import DBAPIError, InterfaceError, OperationalError
 from sqlalchemy.orm import Session, sessionmaker
+
+log = logging.getLogger("tsb.db")
+T = TypeVar("T")
+
+
+def is_transient(exc: BaseException) -> bool:
+    """A lost or refused connection, a server restart, a serialization failure or deadlock: worth retrying.
+
+    SQLite's "database is locked" counts too; constraint violations and bad SQL do not.
+    """
+    if isinstance(exc, (OperationalError, InterfaceError)):
+        return True
+    if isinstance(exc, DBAPIError):
+        if exc.connection_invalidated:
+            return True
+        code = getattr(exc.orig, "sqlstate", None) or ""
+        return code.startswith(("08", "57P", "40001", "40P01", "53"))
+    return False
+
+
+def backoff_delays(total_s: float, first_s: float = 0.1, cap_s: float = 2.0) -> Iterator[float]:
+    """Exponential backoff with jitter whose delays add up to at most ``total_s``."""
+    spent, delay = 0.0, first_s
+    while spent < total_s:
+        d = min(delay * (0.5 + random.random()), cap_s, total_s - spent)
+        yield d
+        spent += d
+        delay *= 2
 
 
 def make_engine(url: str) -> Engine:
     """An engine for ``url``; SQLite gets its folder created, WAL, foreign keys and a busy timeout."""
     parsed = make_url(url)
     if parsed.get_backend_name() != "sqlite":
-        return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=20)
+        return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=20,
+                             connect_args={"connect_timeout": 5})
     if parsed.database and parsed.database != ":memory:":
         Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)
     engine = create_engine(url, connect_args={"timeout": 60, "check_same_thread": False})
@@ -40,8 +73,8 @@ def make_engine(url: str) -> Engine:
 class Database:
     """An engine plus its session factory; ``transaction()`` commits all or nothing."""
 
-    def __init__(self, url: str):
-        self.url = url
+    def __init__(self, url: str, retry_s: float = 10.0):
+        self.url, self.retry_s = url, retry_s
         self.engine = make_engine(url)
         self._sessions = sessionmaker(self.engine, expire_on_commit=False)
 
@@ -51,9 +84,54 @@ class Database:
 
     @contextmanager
     def transaction(self) -> Iterator[Session]:
-        """A session in one transaction: committed on success, rolled back on any error."""
-        with self._sessions() as session, session.begin():
+        """A session in one transaction: committed on success, rolled back on any error.
+
+        A database that is briefly unreachable when the transaction starts is retried with backoff
+        (for ``retry_s``); errors later in the transaction roll it back and propagate.
+        """
+        session = self._begin()
+        try:
             yield session
+            session.commit()
+        except BaseException:
+            session.rollback()
+            raise
+        finally:
+            session.close()
+
+    def _begin(self) -> Session:
+        delays = backoff_delays(self.retry_s)
+        while True:
+            session = self._sessions()
+            try:
+                session.begin()
+                session.connection()
+                return session
+            except Exception as exc:  # noqa: BLE001 - only transient errors are retried
+                session.close()
+                delay = next(delays, None)
+                if not is_transient(exc) or delay is None:
+                    raise
+                log.warning("database unreachable (%s); retrying in %.2f s", type(exc).__name__, delay)
+                time.sleep(delay)
+
+    def run(self, fn: Callable[[Session], T]) -> T:
+        """``fn(session)`` in one transaction, re-run from the start after a transient error (with backoff).
+
+        A failed attempt is rolled back as a whole, so a retry never sees half of an earlier one.
+        """
+        delays = backoff_delays(self.retry_s)
+        while True:
+            try:
+                with self.transaction() as s:
+                    return fn(s)
+            except Exception as exc:  # noqa: BLE001
+                delay = next(delays, None)
+                if not is_transient(exc) or delay is None:
+                    raise
+                log.warning("transient database error (%s); retrying the transaction in %.2f s",
+                            type(exc).__name__, delay)
+                time.sleep(delay)
 
     def dispose(self) -> None:
         self.engine.dispose()

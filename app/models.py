@@ -112,6 +112,17 @@ class Chunk(Base):
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
     started_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)
     finished_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)
+    heartbeat_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)  # refreshed while it runs
+    worker: Mapped[str | None] = mapped_column(String(200), nullable=True)  # host:pid of the latest attempt
+
+
+class ProjectShare(Base):
+    """Read access to a project's jobs (status, results, plots) and cases for another team."""
+
+    __tablename__ = "project_shares"
+    project_id: Mapped[str] = mapped_column(ForeignKey("projects.id", ondelete="CASCADE"), primary_key=True)
+    team_id: Mapped[str] = mapped_column(ForeignKey("teams.id", ondelete="CASCADE"), primary_key=True, index=True)
+    created_at: Mapped[dt.datetime] = mapped_column(Stamp, default=utcnow)
 
 
 class SampleRow(Base):
