@@ -36,52 +36,44 @@ def _profile(prof_x0, prof_dx, prof_z, x):
 
 
 @jit
-def set_shapes(t, speed, axle_x0, has_track, rail_length, kl, span_start, span_len, span_off, shT, slT, ph_re, ph_im):
-    """Exact mode shapes and slopes of the running surface at the axles, (n_surf, n_ax)."""
+def set_shapes(t, speed, axle_x0, has_track, kl, span_start, span_len, span_off, shT, slT):
+    """Exact running-surface shapes at the axles, (n_surf, n_ax).
+
+    Rail (``has_track``): shT = sin(k π x / L_r), slT = cos(k π x / L_r) — the slope is
+    kl·slT; every axle stays on the rail (the layout keeps them inside its pinned ends).
+    Spans: shT = sin, slT = the slope d/dx sin, zero off the span.
+    """
     n_surf, n_ax = shT.shape
+    if has_track:
+        for k in range(n_surf):
+            for a in range(n_ax):
+                x = kl[k] * (axle_x0[a] + speed * t)
+                shT[k, a] = np.sin(x)
+                slT[k, a] = np.cos(x)
+        return
     shT[:, :] = 0.0
     slT[:, :] = 0.0
     for a in range(n_ax):
         x = axle_x0[a] + speed * t
-        if has_track:
-            inside = x > 0.0 and x < rail_length
-            for k in range(n_surf):
-                c = np.cos(kl[k] * x)
-                s = np.sin(kl[k] * x)
-                ph_re[k, a] = c
-                ph_im[k, a] = s
-                if inside:
-                    shT[k, a] = s
-                    slT[k, a] = kl[k] * c
-        else:
-            for j in range(span_start.size):
-                xi = x - span_start[j]
-                if xi >= 0.0 and xi <= span_len[j]:
-                    for k in range(span_off[j], span_off[j + 1]):
-                        kk = (k - span_off[j] + 1) * np.pi / span_len[j]
-                        shT[k, a] = np.sin(kk * xi)
-                        slT[k, a] = kk * np.cos(kk * xi)
+        for j in range(span_start.size):
+            xi = x - span_start[j]
+            if xi >= 0.0 and xi <= span_len[j]:
+                for k in range(span_off[j], span_off[j + 1]):
+                    kk = (k - span_off[j] + 1) * np.pi / span_len[j]
+                    shT[k, a] = np.sin(kk * xi)
+                    slT[k, a] = kk * np.cos(kk * xi)
 
 
 @jit
-def _rotate(t, speed, axle_x0, rail_length, kl, ph_re, ph_im, rot_re, rot_im, shT, slT):
-    """Advance the rail shapes by one step: e^{ik(x+vΔt)} = e^{ikx} e^{ikvΔt}."""
-    n, n_ax = ph_re.shape
+def _rotate(rot_re, rot_im, shT, slT):
+    """Advance the rail shapes by one step: e^{ik(x+vΔt)} = e^{ikx} e^{ikvΔt} (shT = Im, slT = Re)."""
+    n, n_ax = shT.shape
     for k in range(n):
-        rr, ri, kk = rot_re[k], rot_im[k], kl[k]
+        rr, ri = rot_re[k], rot_im[k]
         for a in range(n_ax):
-            re = ph_re[k, a] * rr - ph_im[k, a] * ri
-            im = ph_re[k, a] * ri + ph_im[k, a] * rr
-            ph_re[k, a] = re
-            ph_im[k, a] = im
-            shT[k, a] = im
-            slT[k, a] = kk * re
-    for a in range(n_ax):
-        x = axle_x0[a] + speed * t
-        if not (x > 0.0 and x < rail_length):
-            for k in range(n):
-                shT[k, a] = 0.0
-                slT[k, a] = 0.0
+            re = slT[k, a] * rr - shT[k, a] * ri
+            shT[k, a] = slT[k, a] * ri + shT[k, a] * rr
+            slT[k, a] = re
 
 
 @jit
@@ -90,7 +82,7 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
     (surf0, n_surf, n_r, n_f, slab0, slab1, span0, span1, has_track, model, allow_sep, massless,
      n_ax) = ip[0], ip[1], ip[2], ip[3], ip[4], ip[5], ip[6], ip[7], ip[8], ip[9], ip[10], ip[11], ip[12]
     speed, k_lin, surf_scale, prof_x0, prof_dx = fp[0], fp[1], fp[2], fp[3], fp[4]
-    (shT, slT, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
+    (shT, slT, kl, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
      rail_om2, rail_scale, kp, cp, f_shapeT, f_start, slab_span, slab_span_off, slab_span_n, span_off,
      layer_ss, layer_sb, layer_bb, layer_k, layer_c, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
      ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux, z0, z0s, cq, cb) = arr
@@ -134,7 +126,8 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                 d = sm_dof0[m]
                 ud = speed * z0s[a]
                 for k in range(n_surf):
-                    ud += shT[k, a] * Vs[surf0 + k] + speed * slT[k, a] * Xs[surf0 + k]
+                    slope = kl[k] * slT[k, a] if has_track else slT[k, a]
+                    ud += shT[k, a] * Vs[surf0 + k] + speed * slope * Xs[surf0 + k]
                 fs = sm_par[s, m, 2] * (Xs[d] - us[a]) + sm_par[s, m, 3] * (Vs[d] - ud)
                 Ps[a] = 0.5 * (sm_par[s, m, 4] + fs)
                 As[d] = -fs / sm_par[s, m, 0]
@@ -303,7 +296,7 @@ def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo
     Returns (status, last step); STATUS_BLOWUP when a displacement is non-finite or
     exceeds ``blowup`` [m].
     """
-    ph_re, ph_im, rot_re, rot_im, kl, axle_x0, rail_length, span_start, span_len, span_off = geo
+    rot_re, rot_im, kl, axle_x0, span_start, span_len, span_off = geo
     mid, ten_dof0, half_len = obs
     shT, slT = arr[0], arr[1]
     has_track = ip[8] == 1
@@ -321,10 +314,9 @@ def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo
                 Ap[s, j] = a
         t = step * dt
         if has_track and step % _RENORMALISE_EVERY != 0:
-            _rotate(t, speed, axle_x0, rail_length, kl, ph_re, ph_im, rot_re, rot_im, shT, slT)
+            _rotate(rot_re, rot_im, shT, slT)
         else:
-            set_shapes(t, speed, axle_x0, has_track, rail_length, kl, span_start, span_len, span_off, shT, slT,
-                       ph_re, ph_im)
+            set_shapes(t, speed, axle_x0, has_track, kl, span_start, span_len, span_off, shT, slT)
         rhs(t, X, V, A, P, sv, ip, fp, arr)
         observe(step, X, A, P, span0, mid, ten_dof0, half_len, recs, decimation)
         if step % 200 == 0 or step == n1:

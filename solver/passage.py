@@ -77,9 +77,7 @@ class Passage:
         lay = sysm.layout
         self.kl = np.pi * np.arange(1, sysm.n_r + 1) / lay.rail_length if sysm.has_track else np.zeros(0)
         self.shT = np.zeros((n_surf, n_ax))  # running-surface mode shapes at the axles (shared by the batch)
-        self.slT = np.zeros((n_surf, n_ax))
-        self.ph_re = np.zeros((self.kl.size, n_ax))
-        self.ph_im = np.zeros((self.kl.size, n_ax))
+        self.slT = np.zeros((n_surf, n_ax))  # their slopes (rail: cos, the slope divided by kπ/L_r)
         self.P = np.zeros((S, n_ax))
         sv = np.zeros((S, n_ax))
         axle_x0 = lay.axle_x(0.0).astype(np.float64)
@@ -127,21 +125,20 @@ class Passage:
         mov_load = by_sample(mov.axle_load) if mov is not None else z(S, 0)
         n_slab_dofs = sysm.slab_dofs.stop - sysm.slab_dofs.start
         work = (z(S, sysm.n_f), z(S, sysm.n_f), z(n_ax), z(n_ax), z(n_slab_dofs), z(int(sysm.span_offsets[-1])))
-        self.arr = (self.shT, self.slT, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]), prof[2], mov_axles, mov_load,
+        self.arr = (self.shT, self.slT, self.kl, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]), prof[2], mov_axles, mov_load,
                     *track, by_sample(sysm.span_om2), by_sample(sysm.span_2zw), by_sample(sysm.span_scale),
                     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)
         self.sv = sv
         self.obs = (f64(sysm.midspan), ten_dof0, half_len)
         rot = np.exp(1j * self.kl * sysm.speed * self.dt)
-        self.geo = (self.ph_re, self.ph_im, f64(rot.real), f64(rot.imag), self.kl, axle_x0, float(lay.rail_length),
-                    f64(lay.span_start), f64(lay.span_length), i64(sysm.span_offsets))
+        self.geo = (f64(rot.real), f64(rot.imag), self.kl, axle_x0, f64(lay.span_start), f64(lay.span_length),
+                    i64(sysm.span_offsets))
         self._alloc_records()
 
     # -------------------------------------------------------------- pieces
     def _set_shapes(self, t: float) -> None:
-        _, _, _, _, kl, axle_x0, rail_length, span_start, span_len, span_off = self.geo
-        K.set_shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), rail_length, kl, span_start, span_len, span_off,
-                     self.shT, self.slT, self.ph_re, self.ph_im)
+        _, _, kl, axle_x0, span_start, span_len, span_off = self.geo
+        K.set_shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), kl, span_start, span_len, span_off, self.shT, self.slT)
 
     def accelerations(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
         """Right-hand side of the coupled system (the kernel's) at time t with the current shapes; X, V (S, n)."""
