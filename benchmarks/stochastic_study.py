@@ -10,6 +10,7 @@ Prints wall time, passages per second, peak RSS (this process and its workers) a
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import resource
@@ -36,6 +37,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="small case, 12 points x 3 speeds")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", help="write the reduced results (tables, PDFs, resonance, screening) as JSON")
     args = ap.parse_args()
     case, analysis = _setup(args.quick)
 
@@ -62,7 +64,9 @@ def main() -> None:
           f"{len(chunks)} chunks, {n} passages ({result['samples']['failed']} failed)")
     print(f"wall time: {wall:.1f} s (plan {t_plan:.1f} s, chunks {t_run:.1f} s, reduce {t_reduce:.1f} s) "
           f"with {args.workers} worker processes")
-    print(f"passages per second: {n / t_run:.2f}")
+    cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_s = cpu.ru_utime + cpu.ru_stime
+    print(f"passages per second: {n / t_run:.2f} (wall); worker CPU {cpu_s:.0f} s = {n / cpu_s:.2f} passages per CPU-second")
     print(f"peak RSS: main process {rss_self:.0f} MiB, largest worker {rss_children:.0f} MiB")
     rr = result["random_resonance"]
     print(f"random resonance v_br: {rr['v_br_min_kmh']:.1f} - {rr['v_br_max_kmh']:.1f} km/h "
@@ -72,6 +76,9 @@ def main() -> None:
         rows = result["tables"][name]
         print(f"{name} (g): " + ", ".join(f"{r['speed_kmh']:.0f}: {r['mean_plus_3std'] / g:.3f} vs det "
                                           f"{r['deterministic'] / g:.3f}" for r in rows))
+    if args.out:
+        with open(args.out, "w") as f:
+            json.dump(result, f)
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
           f"Python {platform.python_version()}")
 
