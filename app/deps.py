@@ -12,6 +12,7 @@ from sqlalchemy.orm import Session
 
 from .config import Settings
 from .db import Database
+from .limits import RateLimiter
 from worker.dispatch import Dispatcher
 from .models import ApiKey, Team
 from .problems import Problem
@@ -30,6 +31,10 @@ def settings(request: Request) -> Settings:
 
 def dispatcher(request: Request) -> Dispatcher:
     return request.app.state.dispatcher
+
+
+def submit_limiter(request: Request) -> "RateLimiter":
+    return request.app.state.submit_limiter
 
 
 def session(db: Database = Depends(database)) -> Iterator[Session]:

@@ -8,7 +8,7 @@ import datetime as dt
 import importlib.metadata as md
 from typing import Any
 
-from sqlalchemy import Select, and_, or_, select
+from sqlalchemy import Select, and_, func, or_, select
 from sqlalchemy.orm import Session
 
 import solver
@@ -46,6 +46,22 @@ def provenance(case: solver.Case, analysis: dict[str, Any], case_hash: str, anal
 
 def by_idempotency_key(s: Session, team_id: str, key: str) -> Job | None:
     return s.scalars(select(Job).where(Job.team_id == team_id, Job.idempotency_key == key)).first()
+
+
+ACTIVE_STATES = ("queued", "running", "reducing")
+
+
+def check_active_limit(s: Session, team_id: str, limit: int) -> None:
+    """Refuse a submission (429) when the team already has ``limit`` unfinished jobs.
+
+    Call it with the team row locked, so that concurrent submissions of one team count one after another.
+    """
+    active = s.scalar(select(func.count()).select_from(Job).where(Job.team_id == team_id,
+                                                                   Job.state.in_(ACTIVE_STATES)))
+    if active >= limit:
+        raise Problem(429, f"the team has {active} unfinished jobs, the configured limit of concurrent jobs per "
+                           f"team is {limit}; wait for one to finish or cancel one", type_="concurrent-jobs-limit",
+                      headers={"Retry-After": "30"}, limit=limit, active=active)
 
 
 def check_replay(job: Job, req_hash: str) -> None:

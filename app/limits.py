@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import math
+import threading
+import time
+
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from .problems import Problem, problem_response
@@ -64,3 +68,29 @@ class BodyGuard:
     @staticmethod
     async def _reject(scope: Scope, receive: Receive, send: Send, problem: Problem) -> None:
         await problem_response(problem, scope["path"])(scope, receive, send)
+
+
+class RateLimiter:
+    """Token buckets per key: ``burst`` requests at once, refilled at ``rate_per_s``.
+
+    ``take(key)`` returns 0 when a request may go ahead, else the seconds until it may
+    (the Retry-After). Per API process; behind several API processes each has its own buckets.
+    """
+
+    def __init__(self, rate_per_s: float, burst: int):
+        self.rate, self.burst = rate_per_s, max(1, burst)
+        self._buckets: dict[str, tuple[float, float]] = {}
+        self._lock = threading.Lock()
+
+    def take(self, key: str) -> int:
+        if self.rate <= 0:
+            return 0
+        now = time.monotonic()
+        with self._lock:
+            tokens, stamp = self._buckets.get(key, (float(self.burst), now))
+            tokens = min(float(self.burst), tokens + (now - stamp) * self.rate)
+            if tokens >= 1.0:
+                self._buckets[key] = (tokens - 1.0, now)
+                return 0
+            self._buckets[key] = (tokens, now)
+            return max(1, math.ceil((1.0 - tokens) / self.rate))

@@ -11,10 +11,12 @@ from fastapi import FastAPI
 from . import problems
 from .config import Settings, load_settings
 from .db import Database
-from .limits import BodyGuard
+from .limits import BodyGuard, RateLimiter
 from .migrate import upgrade
+from .pages import router as pages_router
 from .routes import cases, health, jobs, results, teams
 from worker.dispatch import Dispatcher
+from worker.reaper import Reaper
 
 log = logging.getLogger("tsb.api")
 
@@ -45,12 +47,19 @@ def create_app(settings: Settings | None = None, dispatcher: Dispatcher | None =
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         if migrate:
             upgrade(cfg.database_url)
-        app.state.db = Database(cfg.database_url)
+        app.state.db = Database(cfg.database_url, cfg.db_retry_s)
         app.state.settings = cfg
         app.state.dispatcher = dispatcher or make_dispatcher(cfg)
+        app.state.submit_limiter = RateLimiter(cfg.submit_rate_per_min / 60.0, cfg.submit_burst)
+        reaper = None
+        if cfg.reaper_interval_s > 0:
+            reaper = Reaper(app.state.db, app.state.dispatcher, cfg.reaper_interval_s, cfg.chunk_lease_s,
+                            cfg.chunk_max_attempts, max(cfg.chunk_lease_s, cfg.chunk_hard_time_limit_s)).start()
         try:
             yield
         finally:
+            if reaper is not None:
+                reaper.stop()
             if dispatcher is None:
                 app.state.dispatcher.close()
             app.state.db.dispose()
@@ -62,5 +71,6 @@ def create_app(settings: Settings | None = None, dispatcher: Dispatcher | None =
     problems.install(app)
     for module in (health, teams, cases, jobs, results):
         app.include_router(module.router)
+    app.include_router(pages_router)  # results pages under /ui (HTML)
     app.add_middleware(BodyGuard, max_bytes=cfg.max_body_bytes)
     return app

@@ -97,6 +97,7 @@ class Job(Base):
     started_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)
     reduce_started_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)
     finished_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)
+    dispatched_at: Mapped[dt.datetime | None] = mapped_column(Stamp, nullable=True)  # last plan message sent
 
 
 class Chunk(Base):

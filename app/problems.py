@@ -9,7 +9,10 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import ValidationError
+from sqlalchemy.exc import DBAPIError
 from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from .db import is_transient
 
 PROBLEM_JSON = "application/problem+json"
 TYPE_BASE = "https://tsb.invalid/problems/"
@@ -88,6 +91,15 @@ def install(app: FastAPI) -> None:
     async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
         p = Problem(exc.status_code, str(exc.detail), headers=dict(exc.headers or {}))
         return problem_response(p, request.url.path)
+
+    @app.exception_handler(DBAPIError)
+    async def _database(request: Request, exc: DBAPIError) -> JSONResponse:
+        if is_transient(exc):  # rolled back as a whole; the client may retry
+            log.warning("database unavailable on %s %s: %s", request.method, request.url.path, type(exc).__name__)
+            return problem_response(Problem(503, "the database is briefly unavailable; retry shortly",
+                                            type_="unavailable", headers={"Retry-After": "5"}), request.url.path)
+        log.exception("database error on %s %s", request.method, request.url.path)
+        return problem_response(Problem(500, "an unexpected error occurred; it has been logged"), request.url.path)
 
     @app.exception_handler(Exception)
     async def _unexpected(request: Request, exc: Exception) -> JSONResponse:

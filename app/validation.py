@@ -6,6 +6,7 @@ the irregularity spectrum's defined wavelength band, the resonance speeds.
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from pydantic import ValidationError
@@ -13,7 +14,8 @@ from sqlalchemy.orm import Session
 
 import solver
 from solver import Case, studies
-from solver.irregularity import check_band
+from solver.irregularity import SPECTRA, check_band
+from solver.stochastic import NonPhysicalParameterError
 from solver.simulate import KMH
 
 from .cases import stored_case
@@ -61,17 +63,67 @@ def _case(s: Session, team_id: str, body: ValidateIn) -> tuple[Case | None, list
         return None, _prefixed(exc, "case")
 
 
-def _speeds(case: Case, analysis: Any) -> tuple[list[float], int]:
+def _speeds(case: Case, analysis: Any) -> tuple[list[float], int, dict[float, int]]:
+    """Speeds, passages, and per speed the passages whose histories are stored (all but Monte Carlo ones)."""
     chunks = studies.plan(case, analysis)
-    return sorted({float(c.speed_kmh) for c in chunks}), sum(max(1, len(c.points)) for c in chunks)
+    stored: dict[float, int] = {}
+    for c in chunks:
+        if c.kind != "monte_carlo":
+            stored[float(c.speed_kmh)] = stored.get(float(c.speed_kmh), 0) + max(1, len(c.points))
+    return sorted({float(c.speed_kmh) for c in chunks}), sum(max(1, len(c.points)) for c in chunks), stored
+
+
+def _history_bytes(case: Case, stored: dict[float, int], steps: dict[float, int]) -> int:
+    """Uncompressed float64 bytes of the histories a job stores (t, 3 bridge and 2 car-body channels)."""
+    channels = 4 + (2 if any(v.kind == "ten_dof" for v in case.train.vehicles) else 0)
+    per = {v: min(studies.MAX_HISTORY_POINTS, -(-steps[v] // max(1, case.settings.output_decimation)))
+           for v in stored}
+    return sum(8 * channels * per[v] * n for v, n in stored.items())
 
 
 def _stability(case: Case, speed_kmh: float) -> tuple[int, int, float, dict[str, Any] | None]:
     """(steps, degrees of freedom, largest stable dt, error or None) of one passage (the solver's dry run)."""
-    rep = solver.check_stability(case, speed_kmh)
+    try:
+        rep = solver.check_stability(case, speed_kmh)
+    except ValueError as exc:  # the solver refuses to assemble it (e.g. more rail modes than fasteners)
+        return 0, 0, 0.0, _solver_error(exc, speed_kmh)
     error = None if rep.stable else _err("case.settings.dt", "stability", rep.message,
                                          max_stable_dt=rep.max_stable_dt, speed_kmh=speed_kmh)
     return rep.n_steps, rep.n_dof, rep.max_stable_dt, error
+
+
+def _solver_error(exc: ValueError, speed_kmh: float) -> dict[str, Any]:
+    """A solver ValueError as a field error: its messages start with the field (``track.rail_modes = …``)."""
+    m = _FIELD.match(str(exc))
+    field = f"case.{m.group(1)}" if m else "case"
+    return _err(field, "solver", str(exc), speed_kmh=speed_kmh)
+
+
+_FIELD = re.compile(r"^([a-z_]+(?:\[\d+\])?(?:\.[a-z_]+(?:\[\d+\])?)*) (?:=|:)")
+
+
+def _plan_error(exc: ValueError, analysis: Any) -> dict[str, Any]:
+    """The planner's refusal as a field error: a non-physical point names its random parameter."""
+    if isinstance(exc, NonPhysicalParameterError):
+        paths = [p.path for p in getattr(analysis, "random_parameters", [])]
+        j = paths.index(exc.path) if exc.path in paths else None
+        field = "analysis.random_parameters" + (f"[{j}]" if j is not None else "")
+        return _err(field, "non_physical", str(exc), path=exc.path, value=exc.value)
+    m = _FIELD.match(str(exc))
+    return _err(f"analysis.{m.group(1)}" if m else "analysis", "plan", str(exc))
+
+
+def _band_errors(case: Case) -> list[dict[str, Any]]:
+    """A spectrum band that misses the spectrum's defined wavelengths entirely is refused (partial: a warning)."""
+    irr = case.irregularity
+    if irr.kind != "spectrum":
+        return []
+    lo, hi = SPECTRA[irr.spectrum].wavelength_range_m
+    if irr.wavelength_max <= lo or irr.wavelength_min >= hi:
+        return [_err("case.irregularity.wavelength_min", "spectrum_band_outside",
+                     f"the band {irr.wavelength_min:g}–{irr.wavelength_max:g} m lies outside {lo:g}–{hi:g} m, where "
+                     f"the {irr.spectrum} spectrum is defined", defined_m=[lo, hi])]
+    return []
 
 
 def _band_warnings(case: Case, speeds: list[float]) -> list[dict[str, Any]]:
@@ -102,9 +154,10 @@ def validate(s: Session, team_id: str, body: ValidateIn, settings: Settings) -> 
     if case is None or errors:
         return ValidateOut(valid=False, errors=errors, warnings=[])
     try:
-        speeds, passages = _speeds(case, analysis) if analysis is not None else ([], 0)
+        speeds, passages, stored = _speeds(case, analysis) if analysis is not None else ([], 0, {})
     except ValueError as exc:
-        return ValidateOut(valid=False, errors=[_err("analysis", "plan", str(exc))], warnings=[], case_hash=case.hash())
+        return ValidateOut(valid=False, errors=[_plan_error(exc, analysis)], warnings=[], case_hash=case.hash())
+    errors += _band_errors(case)
     errors += [_err("analysis.speeds", "max_speed", f"{v:g} km/h is above the configured maximum "
                     f"{settings.max_speed_kmh:g} km/h", limit=settings.max_speed_kmh)
                for v in speeds if v > settings.max_speed_kmh]
@@ -119,6 +172,17 @@ def validate(s: Session, team_id: str, body: ValidateIn, settings: Settings) -> 
     if speeds:
         steps = {v: _stability_steps(stab, checked, v) for v in speeds}
         seconds = sum(steps.values()) / len(steps) * (STEP_S + DOF_S * stab[0][1]) * passages
+        if max(steps.values()) > settings.max_steps_per_passage:
+            errors.append(_err("case.settings.dt", "max_steps_per_passage",
+                               f"a passage at {min(speeds):g} km/h takes {max(steps.values())} steps, above the "
+                               f"configured limit {settings.max_steps_per_passage}; use a larger dt or shorter "
+                               f"approach/exit lengths", limit=settings.max_steps_per_passage))
+        history = _history_bytes(case, stored, steps)
+        if history > settings.max_history_bytes:
+            errors.append(_err("analysis", "max_history_bytes",
+                               f"the job would store {history} bytes of histories, above the configured limit "
+                               f"{settings.max_history_bytes}; use fewer points or speeds", limit=settings.max_history_bytes))
+        estimate.update(history_bytes=history)
         estimate.update(passages=passages, speeds_kmh=speeds, steps_per_passage_max=max(steps.values()),
                         run_time_s=round(seconds, 1), run_time_note="one core; divide by the number of workers")
     return ValidateOut(valid=not errors, errors=errors, warnings=_band_warnings(case, speeds), case_hash=case.hash(),

@@ -7,12 +7,15 @@ samples in one transaction, and the chunk that completes the job's counter retur
 
 from __future__ import annotations
 
+import datetime as dt
 import logging
+import os
+import socket
 import time
 from typing import Callable
 
 import numpy as np
-from sqlalchemy import select
+from sqlalchemy import func, select, update
 
 import solver
 from solver import studies
@@ -22,6 +25,8 @@ from solver.simulate import KMH
 from solver.system import CoupledSystem
 
 from app import store
+from app.config import load_settings
+from app.db import Database, is_transient
 from app.models import Chunk, Job, utcnow
 
 from . import runtime
@@ -49,7 +54,7 @@ def plan_job(job_id: str) -> list[FollowUp]:
                 return []
             store.add_chunks(s, job, chunks)
             job.state, job.started_at = "running", utcnow()
-        pending = s.scalars(select(Chunk.id).where(Chunk.job_id == job_id, Chunk.state != "done")
+        pending = s.scalars(select(Chunk.id).where(Chunk.job_id == job_id, Chunk.state == "pending")
                             .order_by(Chunk.index)).all()
         if not pending and job.chunks_done == job.chunks_total:
             job.state, job.reduce_started_at = "reducing", utcnow()
@@ -57,33 +62,62 @@ def plan_job(job_id: str) -> list[FollowUp]:
     return [(CHUNK, cid) for cid in pending]
 
 
-class _CancelCheck:
-    """``should_stop`` for the solver: true once the job is cancelled or gone (polled at most every 0.5 s)."""
+WORKER_ID = f"{socket.gethostname()}:{os.getpid()}"
 
-    def __init__(self, job_id: str):
-        self.job_id, self._next, self._stop = job_id, 0.0, False
+
+class _CancelCheck:
+    """``should_stop`` for the solver: true once the job is cancelled or gone (polled at most every 0.5 s).
+
+    It also refreshes the chunk's heartbeat every ``heartbeat_s`` (the reaper retries chunks whose
+    heartbeat stops). A database that is briefly unreachable is not a reason to stop: the check
+    keeps its last answer and tries again at the next poll.
+    """
+
+    def __init__(self, job_id: str, chunk_id: str | None = None, heartbeat_s: float = 5.0):
+        self.job_id, self.chunk_id, self.heartbeat_s = job_id, chunk_id, heartbeat_s
+        self._next, self._beat, self._stop = 0.0, time.monotonic(), False
 
     def __call__(self, *_: object) -> bool:
         now = time.monotonic()
         if not self._stop and now >= self._next:
             self._next = now + CANCEL_POLL_S
-            with runtime.database().transaction() as s:
-                self._stop = s.scalar(select(Job.state).where(Job.id == self.job_id)) != "running"
+            try:
+                with runtime.database().transaction() as s:
+                    self._stop = s.scalar(select(Job.state).where(Job.id == self.job_id)) != "running"
+                    if self.chunk_id is not None and now - self._beat >= self.heartbeat_s:
+                        s.execute(update(Chunk).where(Chunk.id == self.chunk_id, Chunk.state == "running")
+                                  .values(heartbeat_at=utcnow()))
+                        self._beat = now
+            except Exception as exc:  # noqa: BLE001
+                if not is_transient(exc):
+                    raise
+                log.warning("cancel check of job %s: database unreachable (%s)", self.job_id, type(exc).__name__)
         return self._stop
 
 
 def run_chunk(chunk_id: str) -> list[FollowUp]:
-    """Integrate one chunk; write its samples and bump the job's completion counter in one transaction."""
+    """Integrate one chunk; write its samples and bump the job's completion counter in one transaction.
+
+    A chunk started ``chunk_max_attempts`` times without finishing (its workers were lost) fails the job.
+    """
+    cfg = load_settings()
     db = runtime.database()
     with db.transaction() as s:
         chunk = s.get(Chunk, chunk_id)
         job = s.get(Job, chunk.job_id) if chunk is not None else None
         if chunk is None or job is None or job.state != "running" or chunk.state == "done":
             return []
+        if chunk.attempts >= cfg.chunk_max_attempts:
+            reason = (f"chunk {chunk.index} was started {chunk.attempts} times without finishing "
+                      f"(limit {cfg.chunk_max_attempts}); last: {chunk.error or 'worker lost'}")
+            chunk.state, chunk.error = "failed", reason
+            store.finish_job(job, "failed", reason)
+            return []
         chunk.state, chunk.attempts, chunk.started_at = "running", chunk.attempts + 1, utcnow()
+        chunk.heartbeat_at, chunk.worker = chunk.started_at, WORKER_ID
         case, analysis = store.job_inputs(s, job)
         spec, job_id, index = dict(chunk.spec), job.id, chunk.index
-    stop = _CancelCheck(job_id)
+    stop = _CancelCheck(job_id, chunk_id, cfg.chunk_heartbeat_s)
     try:
         samples = studies.run_chunk(case, analysis, studies.Chunk.from_dict(spec), should_stop=stop)
     except solver.Cancelled:
@@ -94,20 +128,79 @@ def run_chunk(chunk_id: str) -> list[FollowUp]:
         return []
     if stop():
         return []
-    with db.transaction() as s:
+
+    def write(s) -> list[FollowUp]:  # type: ignore[no-untyped-def]
         job = store.lock_job(s, job_id)
         chunk = s.get(Chunk, chunk_id)
         if job is None or chunk is None or job.state != "running" or chunk.state == "done":
             return []
         store.add_samples(s, job, samples)
-        chunk.state, chunk.finished_at = "done", utcnow()
+        chunk.state, chunk.finished_at, chunk.error = "done", utcnow(), None
         job.chunks_done += 1
         job.samples_done += len(samples)
         job.samples_failed += sum(1 for x in samples if x.status != "ok")
         if job.chunks_done < job.chunks_total:
             return []
         job.state, job.reduce_started_at = "reducing", utcnow()
-    return [(REDUCE, job_id)]
+        return [(REDUCE, job_id)]
+
+    return db.run(write)  # all or nothing, re-run after a transient error without integrating again
+
+
+def reap(lease_s: float | None = None, max_attempts: int | None = None, reduce_lease_s: float | None = None,
+         db: Database | None = None) -> list[FollowUp]:
+    """Find work whose worker was lost without a redelivery and hand it out again.
+
+    * a running chunk of a running job whose heartbeat is older than ``lease_s``: back to pending
+      and queued again, or, once it has been started ``max_attempts`` times, the job fails with
+      the reason;
+    * a queued job not planned within ``lease_s`` (its message was lost): planned again;
+    * a reducing job whose reduce began more than ``reduce_lease_s`` ago: reduced again.
+
+    Every follow-up is safe to run twice (the tasks are idempotent).
+    """
+    cfg = load_settings()
+    db = db or runtime.database()
+    lease = cfg.chunk_lease_s if lease_s is None else lease_s
+    attempts = cfg.chunk_max_attempts if max_attempts is None else max_attempts
+    reduce_lease = max(lease, cfg.chunk_hard_time_limit_s) if reduce_lease_s is None else reduce_lease_s
+    now = utcnow()
+    cutoff = now - dt.timedelta(seconds=lease)
+    def sweep(s) -> list[FollowUp]:  # type: ignore[no-untyped-def]
+        found: list[FollowUp] = []
+        q = (select(Chunk).join(Job, Job.id == Chunk.job_id)
+             .where(Chunk.state == "running", Job.state == "running",
+                    func.coalesce(Chunk.heartbeat_at, Chunk.started_at) < cutoff))
+        stale = s.scalars(q if db.is_sqlite else q.with_for_update(skip_locked=True, of=Chunk)).all()
+        for chunk in stale:
+            lost = (f"worker {chunk.worker or '?'} lost: no heartbeat since "
+                    f"{_stamp(chunk.heartbeat_at or chunk.started_at)}")
+            if chunk.attempts >= attempts:
+                job = store.lock_job(s, chunk.job_id)
+                reason = (f"chunk {chunk.index} failed {chunk.attempts} times (limit {attempts}); last: {lost}")
+                chunk.state, chunk.error = "failed", reason
+                if job is not None and job.state == "running":
+                    store.finish_job(job, "failed", reason)
+                log.error("job %s failed: %s", chunk.job_id, reason)
+            else:
+                chunk.state, chunk.error = "pending", lost
+                found.append((CHUNK, chunk.id))
+                log.warning("chunk %s of job %s: %s; queued again", chunk.index, chunk.job_id, lost)
+        for job in s.scalars(select(Job).where(Job.state == "queued",
+                                               func.coalesce(Job.dispatched_at, Job.created_at) < cutoff)):
+            job.dispatched_at = now  # one retry per lease
+            found.append((PLAN, job.id))
+        reduce_cutoff = now - dt.timedelta(seconds=reduce_lease)
+        for job in s.scalars(select(Job).where(Job.state == "reducing", Job.reduce_started_at < reduce_cutoff)):
+            job.reduce_started_at = now  # one retry per lease
+            found.append((REDUCE, job.id))
+        return found
+
+    return db.run(sweep)
+
+
+def _stamp(d: dt.datetime | None) -> str:
+    return "never" if d is None else d.strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 def reduce_job(job_id: str) -> list[FollowUp]:
@@ -169,4 +262,6 @@ def resume_unfinished() -> list[FollowUp]:
     """Tasks that carry every unfinished job on after a restart of the embedded service."""
     with runtime.database().transaction() as s:
         rows = s.execute(select(Job.id, Job.state).where(Job.state.in_(("queued", "running", "reducing")))).all()
+        # the embedded pool died with the previous process: its running chunks start again
+        s.execute(update(Chunk).where(Chunk.state == "running").values(state="pending"))
     return [(REDUCE if state == "reducing" else PLAN, job_id) for job_id, state in rows]

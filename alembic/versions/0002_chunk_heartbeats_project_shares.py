@@ -1,4 +1,4 @@
-"""chunk heartbeats (the reaper) and project shares (read access for other teams)
+"""chunk heartbeats and job dispatch stamps (the reaper) and project shares (read access for other teams)
 
 Revision ID: 0002
 Revises: 0001
@@ -21,6 +21,8 @@ def upgrade() -> None:
     with op.batch_alter_table('chunks', schema=None) as batch_op:
         batch_op.add_column(sa.Column('heartbeat_at', sa.DateTime(timezone=True), nullable=True))
         batch_op.add_column(sa.Column('worker', sa.String(length=200), nullable=True))
+    with op.batch_alter_table('jobs', schema=None) as batch_op:
+        batch_op.add_column(sa.Column('dispatched_at', sa.DateTime(timezone=True), nullable=True))
     op.create_table('project_shares',
     sa.Column('project_id', sa.String(length=32), nullable=False),
     sa.Column('team_id', sa.String(length=32), nullable=False),
@@ -37,6 +39,8 @@ def downgrade() -> None:
     with op.batch_alter_table('project_shares', schema=None) as batch_op:
         batch_op.drop_index(batch_op.f('ix_project_shares_team_id'))
     op.drop_table('project_shares')
+    with op.batch_alter_table('jobs', schema=None) as batch_op:
+        batch_op.drop_column('dispatched_at')
     with op.batch_alter_table('chunks', schema=None) as batch_op:
         batch_op.drop_column('worker')
         batch_op.drop_column('heartbeat_at')

@@ -6,7 +6,7 @@ import logging
 
 from fastapi import APIRouter, Depends, Header, Query, Response
 from fastapi.responses import JSONResponse
-from sqlalchemy import delete
+from sqlalchemy import delete, select
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -17,8 +17,9 @@ from .. import jobs as job_store
 from ..arrays import canonical_json, sha256
 from ..config import Settings
 from ..db import Database
-from ..deps import Caller, caller, database, dispatcher, session, settings
-from ..models import Job
+from ..deps import Caller, caller, database, dispatcher, session, settings, submit_limiter
+from ..limits import RateLimiter
+from ..models import Job, Team, utcnow
 from ..problems import Problem
 from ..store import finish_job
 from ..schemas import FINAL_STATES, JobIn, JobOut, JobPage, JobState, ValidateIn
@@ -40,12 +41,21 @@ def _answer(job: Job, status: int, reused: bool = False) -> JSONResponse:
                                                               "(same Idempotency-Key, or reused results)"}})
 def post_job(body: JobIn, who: Caller = Depends(caller), db: Database = Depends(database),
              disp: Dispatcher = Depends(dispatcher), cfg: Settings = Depends(settings),
+             limiter: RateLimiter = Depends(submit_limiter),
              idempotency_key: str | None = Header(None, max_length=200)) -> JSONResponse:
+    wait_s = limiter.take(who.key_id)
+    if wait_s:
+        raise Problem(429, f"this API key may submit {cfg.submit_burst} jobs at once and "
+                           f"{cfg.submit_rate_per_min:g} per minute; retry in {wait_s} s", type_="rate-limited",
+                      headers={"Retry-After": str(wait_s)}, limit_per_min=cfg.submit_rate_per_min,
+                      burst=cfg.submit_burst)
     req_hash = job_store.request_hash(body)
     with db.transaction() as s:
+        s.execute(select(Team.id).where(Team.id == who.team_id).with_for_update())  # one submission per team at once
         if idempotency_key is not None and (seen := job_store.by_idempotency_key(s, who.team_id, idempotency_key)):
             job_store.check_replay(seen, req_hash)
             return _answer(seen, 200 if seen.state in FINAL_STATES else 202)
+        job_store.check_active_limit(s, who.team_id, cfg.max_active_jobs_per_team)
         case_store.check_project(s, who.team_id, body.project_id)
         row, case = case_store.resolve(s, who.team_id, body.case, body.case_id, body.builtin, body.project_id)
         analysis = body.analysis.model_dump(mode="json")
@@ -57,7 +67,8 @@ def post_job(body: JobIn, who: Caller = Depends(caller), db: Database = Depends(
         job = Job(team_id=who.team_id, project_id=body.project_id, case_id=row.id, case_hash=row.hash,
                   analysis_json=analysis_json, analysis_hash=analysis_hash, solver_version=solver.SOLVER_VERSION,
                   kind=analysis["kind"], idempotency_key=idempotency_key, request_hash=req_hash,
-                  provenance=job_store.provenance(case, analysis, row.hash, analysis_hash))
+                  provenance=job_store.provenance(case, analysis, row.hash, analysis_hash),
+                  dispatched_at=utcnow())
         try:
             with s.begin_nested():
                 s.add(job)
