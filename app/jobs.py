@@ -14,7 +14,7 @@ from sqlalchemy.orm import Session
 import solver
 
 from .arrays import canonical_json, sha256
-from .models import Job
+from .models import Job, ProjectShare
 from .problems import Problem
 from .schemas import FINAL_STATES, JobIn, JobOut, Progress, Timings
 
@@ -86,6 +86,29 @@ def team_job(s: Session, team_id: str, job_id: str, lock: bool = False) -> Job:
     return job
 
 
+def shared_projects(team_id: str) -> Select:
+    """Ids of the projects other teams share with ``team_id`` (read access)."""
+    return select(ProjectShare.project_id).where(ProjectShare.team_id == team_id)
+
+
+def readable_job(s: Session, team_id: str, job_id: str) -> Job:
+    """The team's job, or a job of a project shared with the team; else 404 (nothing leaks)."""
+    job = s.scalars(select(Job).where(Job.id == job_id, or_(
+        Job.team_id == team_id, Job.project_id.in_(shared_projects(team_id))))).first()
+    if job is None:
+        raise Problem(404, "job not found", type_="not-found")
+    return job
+
+
+def owned_job(s: Session, team_id: str, job_id: str) -> Job:
+    """For changes (cancel, delete): the team's own job; a shared reader gets 403, anyone else 404."""
+    job = readable_job(s, team_id, job_id)
+    if job.team_id != team_id:
+        raise Problem(403, "this job is shared with your team read-only; only its owner can change it",
+                      type_="forbidden")
+    return team_job(s, team_id, job_id, lock=True)
+
+
 def _utc(d: dt.datetime | None) -> dt.datetime | None:
     """Stamps are stored in UTC; SQLite hands them back without the zone."""
     return d if d is None or d.tzinfo is not None else d.replace(tzinfo=dt.timezone.utc)
@@ -134,11 +157,13 @@ def decode_cursor(cursor: str) -> tuple[dt.datetime, str]:
 
 def list_query(team_id: str, state: str | None, project_id: str | None, cursor: str | None, limit: int) -> Select:
     """Newest first; the cursor is the (created_at, id) of the last job of the previous page."""
-    q = select(Job).where(Job.team_id == team_id)
+    if project_id is not None:  # the team's own jobs of a project, or all jobs of a project shared with it
+        q = select(Job).where(Job.project_id == project_id, or_(
+            Job.team_id == team_id, Job.project_id.in_(shared_projects(team_id))))
+    else:
+        q = select(Job).where(Job.team_id == team_id)
     if state is not None:
         q = q.where(Job.state == state)
-    if project_id is not None:
-        q = q.where(Job.project_id == project_id)
     if cursor is not None:
         created, job_id = decode_cursor(cursor)
         q = q.where(or_(Job.created_at < created, and_(Job.created_at == created, Job.id < job_id)))

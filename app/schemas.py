@@ -60,6 +60,19 @@ class ProjectOut(BaseModel):
     name: str
     description: str
     created_at: dt.datetime
+    team_id: str | None = Field(None, description="the owning team")
+    shared: bool = Field(False, description="true when another team shares this project with the caller (read-only)")
+
+
+class ShareIn(_In):
+    team_id: str = Field(min_length=1, max_length=32, description="the team to give read access (its /v1/teams/me id)")
+
+
+class ShareOut(BaseModel):
+    project_id: str
+    team_id: str
+    team_name: str
+    created_at: dt.datetime
 
 
 class CaseSource(_In):

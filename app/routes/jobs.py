@@ -106,12 +106,12 @@ def list_jobs(state: JobState | None = None, project_id: str | None = None, curs
 
 @router.get("/jobs/{job_id}", response_model=JobOut, summary="Job state, progress, timings and provenance")
 def get_job(job_id: str, who: Caller = Depends(caller), s: Session = Depends(session)) -> JobOut:
-    return job_store.job_out(job_store.team_job(s, who.team_id, job_id))
+    return job_store.job_out(job_store.readable_job(s, who.team_id, job_id))
 
 
 @router.post("/jobs/{job_id}/cancel", response_model=JobOut, summary="Cancel (cooperative, idempotent)")
 def cancel_job(job_id: str, who: Caller = Depends(caller), s: Session = Depends(session)) -> JobOut:
-    job = job_store.team_job(s, who.team_id, job_id, lock=True)
+    job = job_store.owned_job(s, who.team_id, job_id)
     job_store.cancel(job)
     return job_store.job_out(job)
 
@@ -119,7 +119,7 @@ def cancel_job(job_id: str, who: Caller = Depends(caller), s: Session = Depends(
 @router.delete("/jobs/{job_id}", status_code=204, summary="Delete a finished job with its samples and results",
                responses={409: {"description": "the job is not finished"}})
 def delete_job(job_id: str, who: Caller = Depends(caller), s: Session = Depends(session)) -> Response:
-    job = job_store.team_job(s, who.team_id, job_id, lock=True)
+    job = job_store.owned_job(s, who.team_id, job_id)
     if job.state not in FINAL_STATES:
         raise Problem(409, f"the job is {job.state}; cancel it first", type_="conflict")
     s.execute(delete(Job).where(Job.id == job.id))

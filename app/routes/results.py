@@ -27,7 +27,7 @@ SERIES_UNITS = {"t": "s", "bridge_displacement": "m", "bridge_acceleration": "m/
 
 
 def _succeeded(s: Session, who: Caller, job_id: str) -> Job:
-    job = job_store.team_job(s, who.team_id, job_id)
+    job = job_store.readable_job(s, who.team_id, job_id)
     if job.state != "succeeded":
         raise Problem(409, f"the job is {job.state}; results exist once it has succeeded", type_="not-ready",
                       state=job.state)

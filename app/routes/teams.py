@@ -9,9 +9,9 @@ from sqlalchemy.orm import Session
 
 from ..accounts import create_key, create_team
 from ..deps import Caller, caller, session
-from ..models import ApiKey, Project, Team, utcnow
+from ..models import ApiKey, Project, ProjectShare, Team, utcnow
 from ..problems import Problem, not_found
-from ..schemas import KeyIn, KeyOut, NewKeyOut, NewTeamOut, ProjectIn, ProjectOut, TeamIn, TeamOut
+from ..schemas import KeyIn, KeyOut, NewKeyOut, NewTeamOut, ProjectIn, ProjectOut, ShareIn, ShareOut, TeamIn, TeamOut
 
 router = APIRouter(prefix="/v1", tags=["teams"])
 
@@ -49,10 +49,34 @@ def revoke_key(key_id: str, who: Caller = Depends(caller), s: Session = Depends(
     return Response(status_code=204)
 
 
-@router.get("/projects", response_model=list[ProjectOut], summary="The team's projects")
+@router.get("/projects", response_model=list[ProjectOut], summary="The team's projects and those shared with it")
 def list_projects(who: Caller = Depends(caller), s: Session = Depends(session)) -> list[ProjectOut]:
-    rows = s.scalars(select(Project).where(Project.team_id == who.team_id).order_by(Project.name)).all()
-    return [ProjectOut.model_validate(r, from_attributes=True) for r in rows]
+    own = s.scalars(select(Project).where(Project.team_id == who.team_id).order_by(Project.name)).all()
+    shared = s.scalars(select(Project).join(ProjectShare, ProjectShare.project_id == Project.id)
+                       .where(ProjectShare.team_id == who.team_id).order_by(Project.name)).all()
+    return [_project_out(r, who) for r in [*own, *shared]]
+
+
+def _project_out(row: Project, who: Caller) -> ProjectOut:
+    out = ProjectOut.model_validate(row, from_attributes=True)
+    return out.model_copy(update={"shared": row.team_id != who.team_id})
+
+
+def _readable_project(s: Session, who: Caller, project_id: str) -> Project:
+    row = s.get(Project, project_id)
+    if row is not None and row.team_id != who.team_id and s.get(ProjectShare, (project_id, who.team_id)) is None:
+        row = None
+    if row is None:
+        raise not_found("project")
+    return row
+
+
+def _own_project(s: Session, who: Caller, project_id: str) -> Project:
+    row = _readable_project(s, who, project_id)
+    if row.team_id != who.team_id:
+        raise Problem(403, "this project is shared with your team read-only; only its owner manages its shares",
+                      type_="forbidden")
+    return row
 
 
 @router.post("/projects", status_code=201, response_model=ProjectOut, summary="Create a project")
@@ -68,9 +92,46 @@ def post_project(body: ProjectIn, who: Caller = Depends(caller), s: Session = De
     return ProjectOut.model_validate(row, from_attributes=True)
 
 
-@router.get("/projects/{project_id}", response_model=ProjectOut, summary="One project")
+@router.get("/projects/{project_id}", response_model=ProjectOut, summary="One project (own or shared)")
 def get_project(project_id: str, who: Caller = Depends(caller), s: Session = Depends(session)) -> ProjectOut:
-    row = s.get(Project, project_id)
-    if row is None or row.team_id != who.team_id:
-        raise not_found("project")
-    return ProjectOut.model_validate(row, from_attributes=True)
+    return _project_out(_readable_project(s, who, project_id), who)
+
+
+@router.get("/projects/{project_id}/shares", response_model=list[ShareOut], summary="Teams with read access")
+def list_shares(project_id: str, who: Caller = Depends(caller), s: Session = Depends(session)) -> list[ShareOut]:
+    _own_project(s, who, project_id)
+    rows = s.execute(select(ProjectShare, Team.name).join(Team, Team.id == ProjectShare.team_id)
+                     .where(ProjectShare.project_id == project_id).order_by(Team.name)).all()
+    return [ShareOut(project_id=r.project_id, team_id=r.team_id, team_name=name, created_at=r.created_at)
+            for r, name in rows]
+
+
+@router.post("/projects/{project_id}/shares", status_code=201, response_model=ShareOut,
+             summary="Give another team read access to the project's jobs, results, plots and cases")
+def post_share(project_id: str, body: ShareIn, who: Caller = Depends(caller), s: Session = Depends(session)) -> ShareOut:
+    _own_project(s, who, project_id)
+    team = s.get(Team, body.team_id)
+    if team is None:
+        raise not_found("team")
+    if team.id == who.team_id:
+        raise Problem(422, "a project is always visible to its own team", type_="validation",
+                      errors=[{"field": "team_id", "pointer": "/team_id", "rule": "not_owner",
+                               "message": "share with another team"}])
+    row = s.get(ProjectShare, (project_id, team.id))
+    if row is None:
+        row = ProjectShare(project_id=project_id, team_id=team.id)
+        s.add(row)
+        s.flush()
+    return ShareOut(project_id=project_id, team_id=team.id, team_name=team.name, created_at=row.created_at)
+
+
+@router.delete("/projects/{project_id}/shares/{team_id}", status_code=204,
+               summary="Withdraw a team's read access (effective immediately)")
+def delete_share(project_id: str, team_id: str, who: Caller = Depends(caller),
+                 s: Session = Depends(session)) -> Response:
+    _own_project(s, who, project_id)
+    row = s.get(ProjectShare, (project_id, team_id))
+    if row is None:
+        raise not_found("share")
+    s.delete(row)
+    return Response(status_code=204)

@@ -22,8 +22,9 @@ def two_teams(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Servic
         key = service.client.get("/v1/keys", headers=h).json()[0]["id"]
         job = service.submit(a, {"case_id": case, "analysis": SMALL_SWEEP}).json()["id"]
         assert service.wait(a, job)["state"] == "succeeded"
+        b_team = service.client.get("/v1/teams/me", headers=service.headers(b)).json()["id"]
         yield service, a, b, {"job_id": job, "case_id": case, "project_id": project, "key_id": key,
-                              "kind": "speed-response"}
+                              "kind": "speed-response", "team_id": b_team}
 
 
 def _routes(service: Service) -> list[tuple[str, str]]:
@@ -45,6 +46,8 @@ def _body(path: str, ids: dict[str, str]) -> dict[str, Any] | None:
         return {"name": "b-thing"}
     if path == "/v1/keys":
         return {"name": "b-key"}
+    if path.endswith("/shares"):
+        return {"team_id": ids["team_id"]}
     return None
 
 
@@ -66,7 +69,7 @@ def test_every_endpoint_needs_a_key(two_teams: tuple[Service, str, str, dict[str
 def test_another_teams_resources_are_not_found(two_teams: tuple[Service, str, str, dict[str, str]]) -> None:
     service, a, b, ids = two_teams
     foreign = [(m, p) for m, p in _routes(service) if "{" in p or p in ("/v1/jobs", "/v1/cases", "/v1/cases:validate")]
-    secrets = [v for k, v in ids.items() if k != "kind"]
+    secrets = [v for k, v in ids.items() if k not in ("kind", "team_id")]
     for method, path in foreign:
         if method == "GET" and "{" not in path:
             continue  # listings: checked below
