@@ -274,14 +274,13 @@ def observe(step, X, A, P, span0, mid, ten_dof0, half_len, recs, decimation):
             if rec:
                 rec_d[j, s, i] = d
                 rec_a[j, s, i] = acc
-        for c in range(ten_dof0.size):
+        for c in range(ten_dof0.size):  # eq. (32) at both car ends: leading Z̈ − (D/2)β̈, trailing Z̈ + (D/2)β̈
             d0 = ten_dof0[c]
-            front = A[s, d0] + half_len[s, c] * A[s, d0 + 1]
-            rear = A[s, d0] - half_len[s, c] * A[s, d0 + 1]
-            av = front if abs(front) >= abs(rear) else rear
-            mx_c[c, s] = max(mx_c[c, s], abs(av))
-            if rec:
-                rec_c[c, s, i] = av
+            for e in range(2):
+                av = A[s, d0] + (2 * e - 1) * half_len[s, c] * A[s, d0 + 1]
+                mx_c[2 * c + e, s] = max(mx_c[2 * c + e, s], abs(av))
+                if rec:
+                    rec_c[2 * c + e, s, i] = av
         for a in range(P.shape[1]):
             mn_p[a, s] = min(mn_p[a, s], P[s, a])
             mx_p[a, s] = max(mx_p[a, s], P[s, a])

@@ -51,7 +51,7 @@ class Records:
     t: np.ndarray
     midspan_displacement: np.ndarray
     midspan_acceleration: np.ndarray
-    carbody_acceleration: np.ndarray  # signed a_v (eq. 32) at the car end with the larger |a|
+    carbody_acceleration: np.ndarray  # signed a_v (eq. 32) at both ends: rows 2c (leading), 2c + 1 (trailing)
     wheel_force: np.ndarray  # F_wrz per wheel
     max_abs_displacement: np.ndarray
     max_abs_acceleration: np.ndarray
@@ -154,9 +154,9 @@ class Passage:
         self.rec = Records(
             t=np.arange(n_out) * self.decimation * self.dt,
             midspan_displacement=np.zeros((n_sp, S, n_out)), midspan_acceleration=np.zeros((n_sp, S, n_out)),
-            carbody_acceleration=np.zeros((n_cars, S, n_out)), wheel_force=np.zeros((sysm.n_axles, S, n_out)),
+            carbody_acceleration=np.zeros((2 * n_cars, S, n_out)), wheel_force=np.zeros((sysm.n_axles, S, n_out)),
             max_abs_displacement=np.zeros((n_sp, S)), max_abs_acceleration=np.zeros((n_sp, S)),
-            max_carbody=np.zeros((n_cars, S)), min_wheel_force=np.full((sysm.n_axles, S), np.inf),
+            max_carbody=np.zeros((2 * n_cars, S)), min_wheel_force=np.full((sysm.n_axles, S), np.inf),
             max_wheel_force=np.full((sysm.n_axles, S), -np.inf))
 
     def _recs(self) -> tuple:

@@ -16,8 +16,9 @@ class Response:
     """Histories of one passage at one speed (SI units; axes: (channel, time)).
 
     ``wheel_rail_force`` is F_wrz of eq. (12), one wheel per axle on the modelled rail;
-    ``carbody_acceleration`` is the signed a_v of eq. (32) at the car end with the larger
-    magnitude, one row per 10-DOF car (none for moving forces or sprung masses).
+    ``carbody_acceleration`` is the signed Z̈_c ± (D_c/2) β̈_c of eq. (32) at the car end whose
+    peak is the larger (so its peak is the car's a_v max), one row per 10-DOF car (none for
+    moving forces or sprung masses).
     """
 
     speed_kmh: float

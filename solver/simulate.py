@@ -103,7 +103,7 @@ def _responses(system: CoupledSystem, passage: Passage, result, speed_kmh: float
             maxima["carbody_acceleration_max"] = float(rec.max_carbody[:, q].max())
         out.append(Response(
             speed_kmh=float(speed_kmh), t=rec.t, bridge_midspan_displacement=rec.midspan_displacement[:, q],
-            bridge_midspan_acceleration=rec.midspan_acceleration[:, q], carbody_acceleration=rec.carbody_acceleration[:, q],
+            bridge_midspan_acceleration=rec.midspan_acceleration[:, q], carbody_acceleration=_worse_end(rec, q),
             wheel_rail_force=rec.wheel_force[:, q], static_wheel_force=static[:, q], step_maxima=maxima,
             deck_filter_hz=case.settings.deck_filter_hz, ballastless=case.settings.ballastless, dt=passage.dt,
             n_steps=passage.n_steps, max_stable_dt=passage.max_stable_dt, irregularity=passage.profile,
@@ -127,3 +127,11 @@ def sweep(case: Case, speeds_kmh: Sequence[float], *, progress: Callable[[int, i
         if progress is not None:
             progress(i + 1, len(speeds_kmh))
     return rows
+
+
+def _worse_end(rec, q: int) -> np.ndarray:
+    """Per car, the history of the end whose |a_v| peaks higher (eq. 32): (n_cars, n_t), continuous in time."""
+    n_cars = rec.max_carbody.shape[0] // 2
+    ends = rec.carbody_acceleration[:, q].reshape(n_cars, 2, rec.t.size)
+    pick = np.argmax(rec.max_carbody[:, q].reshape(n_cars, 2), axis=1)
+    return ends[np.arange(n_cars), pick]
