@@ -154,3 +154,16 @@ def test_nan_in_the_state_is_caught_as_blow_up():
     status, step = K.run_steps(0, 400, p.dt, 0.5, 0.5, 0.5, X, V, A, A.copy(), p.P, p.sv, p.ip, p.fp, p.arr, p.geo,
                                p.obs, p._recs(), p.decimation)
     assert status == K.STATUS_BLOWUP and step <= 200
+
+
+@pytest.mark.parametrize("number", range(1, 11))
+def test_hslm_a_trains_have_2n_plus_14_axles_of_force_p(number):
+    """EN 1991-2 HSLM-A layout (domain §4.1): 2N + 14 axles, symmetric, every axle carries P."""
+    n, coach, d, p_kn = solver.presets.HSLM_A[number]
+    axles, force = solver.presets.hslm_axles(number)
+    assert len(axles) == 2 * n + 14 and force == p_kn * 1e3
+    total = axles[-1]
+    assert np.allclose(np.asarray(axles) + np.asarray(axles[::-1]), total)  # mirrored about the centre
+    assert solver.resonance.characteristic_interval(solver.hslm_case(number)) == pytest.approx(coach)
+    if number == 1:
+        assert total == pytest.approx(397.525)  # domain §4.1 check
