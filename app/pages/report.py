@@ -1,0 +1,206 @@
+"""What the job page shows, as plain data for the templates: case summary, results tables with code-limit checks."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from solver import Case
+from solver.stochastic import CODE_LIMITS
+
+G = 9.80665
+# (key in a deterministic row, label, unit, scale from SI)
+DET_COLUMNS = [("bridge_displacement_max", "max bridge displacement", "mm", 1e3),
+               ("bridge_acceleration_max", "max bridge acceleration", "m/s²", 1.0),
+               ("bridge_acceleration_filtered_max", "max bridge acceleration ≤ 30 Hz", "m/s²", 1.0),
+               ("carbody_acceleration_max", "max car-body acceleration", "m/s²", 1.0),
+               ("wheel_unloading_ratio_max", "max wheel unloading ratio ΔP/P", "–", 1.0)]
+RESPONSE_LABELS = {"bridge_displacement": ("bridge midspan displacement", "mm", 1e3),
+                   "bridge_acceleration": ("bridge midspan acceleration", "m/s²", 1.0),
+                   "bridge_acceleration_filtered": ("bridge midspan acceleration ≤ 30 Hz", "m/s²", 1.0),
+                   "carbody_acceleration": ("car-body acceleration", "m/s²", 1.0)}
+LIMIT_LABELS = {"deck_ballasted": "deck, ballasted", "deck_direct_fastened": "deck, direct fastened",
+                "carbody_very_good": "car body, very good", "carbody_good": "car body, good",
+                "carbody_acceptable": "car body, acceptable"}
+# an exceedance probability at or below this passes (one-sided 3 std of a normal variable)
+EXCEEDANCE_PASS = 0.00135
+
+
+def fmt(value: Any, digits: int = 4) -> str:
+    if value is None:
+        return "–"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def applicable_limits(case: Case) -> list[dict[str, Any]]:
+    """The EN 1990 A2 limits that apply to this case: the deck limit of its track type and the comfort levels."""
+    deck = "deck_direct_fastened" if case.settings.ballastless else "deck_ballasted"
+    return [{"key": k, "label": LIMIT_LABELS.get(k, k), "response": resp, "limit": lim}
+            for k, (resp, lim) in CODE_LIMITS.items() if k == deck or resp == "carbody"]
+
+
+def case_summary(case: Case) -> dict[str, list[tuple[str, str]]]:
+    """Sections of (label, value) rows: train, track, spans, irregularity, settings."""
+    vehicles = case.train.vehicles
+    kinds = sorted({v.kind for v in vehicles})
+    train = [("name", case.train.name), ("vehicles", str(len(vehicles))), ("vehicle model", ", ".join(kinds)),
+             ("axles", str(sum(len(v.axle_offsets) for v in vehicles))),
+             ("train length", f"{sum(v.length for v in vehicles):.4g} m")]
+    first = vehicles[0]
+    if first.kind == "ten_dof":
+        train += [("car body mass", f"{first.carbody_mass / 1e3:.4g} t"),
+                  ("car length", f"{first.length:.4g} m")]
+    elif first.kind == "moving_force":
+        train += [("axle load", f"{max(first.axle_loads) / 1e3:.4g} kN")]
+    if case.track is None:
+        track = [("track", "none: axles act directly on the spans")]
+    else:
+        t = case.track
+        track = [("track", "slab track (rail, pads, slabs, layer)"),
+                 ("rail EI", f"{t.rail_elastic_modulus * t.rail_second_moment:.4g} N m²"),
+                 ("pad stiffness / damping", f"{t.pad_stiffness:.4g} N/m / {t.pad_damping:.4g} N s/m"),
+                 ("fastener spacing", f"{t.fastener_spacing:.4g} m"),
+                 ("slab length × width × thickness", f"{t.slab_length:g} × {t.slab_width:g} × {t.slab_thickness:g} m"),
+                 ("ballastless (deck limit)", "yes (5.0 m/s²)" if case.settings.ballastless else "no (3.5 m/s²)")]
+    spans = []
+    distinct = list(dict.fromkeys(case.bridges))
+    spans.append(("number of spans", str(len(case.bridges))))
+    for i, b in enumerate(distinct):
+        tag = "" if len(distinct) == 1 else f" (type {i + 1})"
+        spans += [(f"length{tag}", f"{b.length:g} m"), (f"EI{tag}", f"{b.elastic_modulus * b.second_moment:.4g} N m²"),
+                  (f"mass per length{tag}", f"{b.mass_per_length:.4g} kg/m"),
+                  (f"damping ratio{tag}", f"{b.damping_ratio:g}"), (f"modes{tag}", str(b.modes))]
+    irr = case.irregularity
+    if irr.kind == "none":
+        irregularity = [("irregularity", "none (smooth)")]
+    elif irr.kind == "spectrum":
+        irregularity = [("irregularity", "spectral sample"), ("spectrum", irr.spectrum),
+                        ("wavelengths", f"{irr.wavelength_min:g}–{irr.wavelength_max:g} m"), ("seed", str(irr.seed)),
+                        ("components", str(irr.n_components))]
+    else:
+        irregularity = [("irregularity", f"given profile ({len(irr.x or [])} points)")]
+    settings = [("time step", f"{case.settings.dt:g} s"), ("contact", case.contact.model),
+                ("deck filter", f"{case.settings.deck_filter_hz:g} Hz")]
+    return {"Train": train, "Track": track, "Spans": spans, "Irregularity": irregularity, "Settings": settings}
+
+
+def random_parameters(analysis: dict[str, Any], doc: dict[str, Any] | None) -> list[dict[str, str]]:
+    """The random parameters of a stochastic study (with the case means once the results exist)."""
+    if analysis.get("kind") != "stochastic":
+        return []
+    params = analysis.get("random_parameters") or []
+    if doc is not None and doc["results"].get("point_set"):
+        params = doc["results"]["point_set"]["parameters"]
+    return [{"path": p["path"], "distribution": p["distribution"], "mean": fmt(p.get("mean")),
+             "cov": fmt(p.get("cov")), "std": fmt(p.get("std")), "lower": fmt(p.get("lower")),
+             "upper": fmt(p.get("upper"))} for p in params]
+
+
+def speeds_text(analysis: dict[str, Any]) -> str:
+    if analysis.get("speeds_kmh"):
+        return ", ".join(f"{v:g}" for v in analysis["speeds_kmh"]) + " km/h"
+    sw = analysis.get("sweep") or {}
+    if sw:
+        return f"{sw['from_kmh']:g}–{sw['to_kmh']:g} km/h, step {sw['step_kmh']:g}"
+    return "–"
+
+
+def speeds_list(analysis: dict[str, Any]) -> list[float]:
+    if analysis.get("speeds_kmh"):
+        return [float(v) for v in analysis["speeds_kmh"]]
+    sw = analysis.get("sweep")
+    if not sw:
+        return []
+    out, v = [], sw["from_kmh"]
+    while v <= sw["to_kmh"] + 1e-9:
+        out.append(round(v, 9))
+        v += sw["step_kmh"]
+    return out
+
+
+def resonance_rows(rows: list[dict[str, Any]]) -> list[dict[str, str]]:
+    return [{"label": r.get("label") or r.get("name", ""), "kind": r.get("kind", "").replace("_", " "),
+             "frequency": fmt(r.get("frequency_hz")), "speed": fmt(r.get("speed_kmh"), 5),
+             "span": fmt(None if r.get("span") is None else r["span"] + 1), "equation": r.get("equation", "")}
+            for r in rows]
+
+
+def _check(value: float | None, limit: float) -> dict[str, str]:
+    if value is None:
+        return {"text": "–", "cls": "na"}
+    ok = value <= limit
+    return {"text": "pass" if ok else "fail", "cls": "pass" if ok else "fail"}
+
+
+def _limit_value(row: dict[str, Any], response: str) -> float | None:
+    key = "bridge_acceleration_filtered_max" if response == "deck" else "carbody_acceleration_max"
+    return row.get(key)
+
+
+def deterministic_table(doc: dict[str, Any], limits: list[dict[str, Any]]) -> dict[str, Any]:
+    """Speed–response table (paper Table 4 style) with one pass/fail column per applicable code limit."""
+    rows = doc["results"]["rows"]
+    cols = [c for c in DET_COLUMNS if any(r.get(c[0]) is not None for r in rows)]
+    used = [lim for lim in limits if any(_limit_value(r, lim["response"]) is not None for r in rows)]
+    out = []
+    for r in rows:
+        cells = [fmt(None if r.get(k) is None else r[k] * scale) for k, _, _, scale in cols]
+        checks = [_check(_limit_value(r, lim["response"]), lim["limit"]) for lim in used]
+        out.append({"speed": fmt(r["speed_kmh"], 5), "status": r["status"], "error": r.get("error") or "",
+                    "cells": cells, "checks": checks})
+    return {"headers": [f"{label} [{unit}]" for _, label, unit, _ in cols],
+            "limit_headers": [f"{lim['label']} ≤ {lim['limit']:g} m/s²" for lim in used], "rows": out,
+            "check_note": "deck: filtered (≤ 30 Hz) midspan acceleration; car body: peak vertical acceleration"}
+
+
+def stochastic_tables(doc: dict[str, Any], limits: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One table per response (paper Tables 4–5 style): statistics of the maxima, mean + 3 std checked."""
+    r = doc["results"]
+    out = []
+    for name, rows in r["tables"].items():
+        label, unit, scale = RESPONSE_LABELS.get(name, (name, "SI", 1.0))
+        kind = "carbody" if name == "carbody_acceleration" else "deck" if name == "bridge_acceleration_filtered" \
+            else None
+        used = [lim for lim in limits if lim["response"] == kind]
+        body = []
+        for x in rows:
+            vals = [x["mean"], x["std"], x["mean_minus_3std"], x["mean_plus_3std"], x["min"], x["max"],
+                    x.get("deterministic")]
+            body.append({"speed": fmt(x["speed_kmh"], 5),
+                         "cells": [fmt(None if v is None else v * scale) for v in vals]
+                         + [fmt(x.get("deviation_percent"), 3), str(x["n_points"])],
+                         "checks": [_check(x["mean_plus_3std"], lim["limit"]) for lim in used]})
+        out.append({"title": f"max {label} [{unit}]", "name": name,
+                    "headers": ["mean", "std", "mean − 3 std", "mean + 3 std", "min", "max", "deterministic",
+                                "deviation [%]", "points"],
+                    "limit_headers": [f"mean + 3 std ≤ {lim['limit']:g} m/s² ({lim['label']})" for lim in used],
+                    "rows": body})
+    return out
+
+
+def exceedance_table(doc: dict[str, Any], limits: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """Probabilities of exceeding each applicable code limit per speed (pass at ≤ EXCEEDANCE_PASS)."""
+    r = doc["results"]
+    if r["kind"] != "stochastic" or not r.get("extreme_values"):
+        return None
+    keys = [lim for lim in limits if any(lim["key"] in e["exceedance"] for e in r["extreme_values"])]
+    rows = []
+    for e in r["extreme_values"]:
+        cells = []
+        for lim in keys:
+            p = e["exceedance"].get(lim["key"])
+            ok = p is not None and p <= EXCEEDANCE_PASS
+            cells.append({"text": fmt(p, 3), "cls": "na" if p is None else ("pass" if ok else "fail")})
+        rows.append({"speed": fmt(e["speed_kmh"], 5), "cells": cells})
+    return {"headers": [f"P(> {lim['limit']:g} m/s²) {lim['label']}" for lim in keys], "rows": rows,
+            "pass_below": EXCEEDANCE_PASS}
+
+
+def pretty_json(value: Any) -> str:
+    return json.dumps(value, indent=2, sort_keys=True)
