@@ -14,7 +14,6 @@ from .db import Database
 from .limits import BodyGuard, RateLimiter
 from .migrate import upgrade
 from .pages import router as pages_router
-from .pages import router as pages_router
 from .routes import cases, health, jobs, results, teams
 from worker.dispatch import Dispatcher
 from worker.reaper import Reaper
@@ -72,7 +71,6 @@ def create_app(settings: Settings | None = None, dispatcher: Dispatcher | None =
     problems.install(app)
     for module in (health, teams, cases, jobs, results):
         app.include_router(module.router)
-    app.include_router(pages_router)  # results pages under /ui (HTML)
     app.include_router(pages_router)  # results pages under /ui (HTML)
     app.add_middleware(BodyGuard, max_bytes=cfg.max_body_bytes)
     return app
