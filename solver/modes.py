@@ -21,14 +21,6 @@ def pinned_shapes(x: np.ndarray, length: float, n_modes: int) -> np.ndarray:
     return np.where(inside[:, None], np.sin(np.pi * np.outer(x, k) / length), 0.0)
 
 
-def pinned_slopes(x: np.ndarray, length: float, n_modes: int) -> np.ndarray:
-    """d/dx sin(kπx/L), zero outside [0, L]."""
-    x = np.asarray(x, dtype=float)
-    kl = np.pi * np.arange(1, n_modes + 1) / length
-    inside = (x >= 0) & (x <= length)
-    return np.where(inside[:, None], kl * np.cos(np.outer(x, kl)), 0.0)
-
-
 def pinned_circular_frequencies(length: float, n_modes: int, ei: float, mass_per_length: float) -> np.ndarray:
     """ω_k = (kπ/L)² √(EI/m) [rad/s] (eqs 5, 10, 17)."""
     return (np.pi * np.arange(1, n_modes + 1) / length) ** 2 * np.sqrt(ei / mass_per_length)

@@ -22,7 +22,7 @@ from scipy.linalg import lu_factor, lu_solve
 from .case import Case
 from .contact import ContactLaw, contact_law
 from .layout import Layout, build_layout
-from .modes import free_free_beta_l, free_free_shapes, pinned_circular_frequencies, pinned_shapes, pinned_slopes
+from .modes import free_free_beta_l, free_free_shapes, pinned_circular_frequencies, pinned_shapes
 from .vehicles import MovingForceGroup, SprungMassGroup, TenDofGroup
 
 
@@ -139,7 +139,8 @@ class CoupledSystem:
         cols = (lay.fastener_slab[:, None] * self.n_s + np.arange(self.n_s)).ravel()
         self.fastener_shape = shapes_f
         self.slab_at_fastener = sparse.csr_matrix((shapes_f.ravel(), (rows, cols)), shape=(self.n_f, n_sl * self.n_s))
-        self.slab_at_fastener_T = self.slab_at_fastener.T.tocsr()
+        self.fastener_start = np.searchsorted(lay.fastener_slab, np.arange(n_sl + 1))
+        # layer support points: under each fastener (default) or evenly spaced, with tributary lengths
         if tr.supports_per_slab == 0:
             sup_slab = lay.fastener_slab
             sup_local = np.clip(local_f, 0, ls)
@@ -152,56 +153,30 @@ class CoupledSystem:
             sup_slab = np.repeat(np.arange(n_sl), m)
             sup_local = np.tile((np.arange(m) + 0.5) * ls / m, n_sl)
             tributary = np.full(sup_slab.size, ls / m)
-        self.n_sup = sup_slab.size
-        shapes_s = free_free_shapes(sup_local, ls, self.n_s)
-        self.support_slab, self.support_shape = sup_slab, shapes_s
-        rows = np.repeat(np.arange(self.n_sup), self.n_s)
-        cols = (sup_slab[:, None] * self.n_s + np.arange(self.n_s)).ravel()
-        self.slab_at_support = sparse.csr_matrix((shapes_s.ravel(), (rows, cols)), shape=(self.n_sup, n_sl * self.n_s))
-        self.slab_at_support_T = self.slab_at_support.T.tocsr()
-        # span displacement at support points (zero rows on the subgrade)
+        phi = free_free_shapes(sup_local, ls, self.n_s)
         sup_x = lay.slab_start[sup_slab] + sup_local
         sup_span = lay.slab_span[sup_slab]
-        r, cidx, vals = [], [], []
+        psi = np.zeros((sup_slab.size, max(b.modes for b in self.case.bridges)))  # span shapes, 0 on subgrade
         for j, b in enumerate(self.case.bridges):
             on = np.nonzero(sup_span == j)[0]
-            if on.size == 0:
-                continue
-            sh = pinned_shapes(sup_x[on] - lay.span_start[j], b.length, b.modes)
-            r.append(np.repeat(on, b.modes))
-            cidx.append((self.span_offsets[j] + np.arange(b.modes))[None, :].repeat(on.size, 0).ravel())
-            vals.append(sh.ravel())
-        n_span = int(self.span_offsets[-1])
-        max_modes = max(b.modes for b in self.case.bridges)
-        self.support_span = sup_span
-        self.support_span_offset = np.where(sup_span >= 0, self.span_offsets[np.maximum(sup_span, 0)], 0)
-        self.support_span_modes = np.where(sup_span >= 0, np.array([b.modes for b in self.case.bridges])[np.maximum(sup_span, 0)], 0)
-        self.support_span_shape = np.zeros((self.n_sup, max_modes))
-        for j, b in enumerate(self.case.bridges):
-            on = np.nonzero(sup_span == j)[0]
-            self.support_span_shape[on, :b.modes] = pinned_shapes(sup_x[on] - lay.span_start[j], b.length, b.modes)
-        self.span_at_support = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(r), np.concatenate(cidx))),
-                                                 shape=(self.n_sup, n_span))
-        self.span_at_support_T = self.span_at_support.T.tocsr()
-        self.layer_k = _per_sample(cases, lambda c: c.track.layer_stiffness)
-        self.layer_c = _per_sample(cases, lambda c: c.track.layer_damping)
+            psi[on, :b.modes] = pinned_shapes(sup_x[on] - lay.span_start[j], b.length, b.modes)
         # The layer is linear and time invariant: aggregate its support points per slab into
-        # G_ss = Σ w φφᵀ, G_sb = Σ w φψᵀ and per span G_bb = Σ w ψψᵀ (w = tributary length).
-        self.fastener_start = np.searchsorted(lay.fastener_slab, np.arange(n_sl + 1))
-        w_phi = tributary[:, None] * shapes_s
+        # G_ss = Σ w φφᵀ, G_sb = Σ w φψᵀ and per span G_bb = Σ w ψψᵀ (w = tributary length);
+        # the layer force per point is (layer stiffness, damping per length) × w × relative motion.
+        w_phi = tributary[:, None] * phi
         self.layer_ss = np.zeros((n_sl, self.n_s, self.n_s))
-        np.add.at(self.layer_ss, sup_slab, w_phi[:, :, None] * shapes_s[:, None, :])
-        psi = self.support_span_shape
+        np.add.at(self.layer_ss, sup_slab, w_phi[:, :, None] * phi[:, None, :])
         self.layer_sb = np.zeros((n_sl, self.n_s, psi.shape[1]))
         np.add.at(self.layer_sb, sup_slab, w_phi[:, :, None] * psi[:, None, :])
         self.layer_bb = np.zeros((len(self.case.bridges), psi.shape[1], psi.shape[1]))
         on = sup_span >= 0
         np.add.at(self.layer_bb, sup_span[on], (tributary[on, None] * psi[on])[:, :, None] * psi[on][:, None, :])
+        self.layer_k = _per_sample(cases, lambda c: c.track.layer_stiffness)
+        self.layer_c = _per_sample(cases, lambda c: c.track.layer_damping)
         slab_span = lay.slab_span
+        n_modes = np.array([b.modes for b in self.case.bridges])
         self.slab_span_offset = np.where(slab_span >= 0, self.span_offsets[np.maximum(slab_span, 0)], 0)
-        self.slab_span_modes = np.where(slab_span >= 0, np.array([b.modes for b in self.case.bridges])[np.maximum(slab_span, 0)], 0)
-        self.kl = np.outer(tributary, _per_sample(cases, lambda c: c.track.layer_stiffness))
-        self.cl = np.outer(tributary, _per_sample(cases, lambda c: c.track.layer_damping))
+        self.slab_span_modes = np.where(slab_span >= 0, n_modes[np.maximum(slab_span, 0)], 0)
         # slab modal frequencies and 1/(m_s L_s)
         bl = free_free_beta_l(self.n_s)
         self.slab_om2 = np.tile(np.array([(c.track.slab_elastic_modulus * c.track.slab_second_moment
@@ -266,17 +241,6 @@ class CoupledSystem:
     def axle_x(self, t: float) -> np.ndarray:
         return self.layout.axle_x(self.speed * t)
 
-    def support_shapes(self, x_axle: np.ndarray, slopes: bool = False) -> np.ndarray:
-        """Mode shapes of the running surface (rail, or spans when track is none) at the axles."""
-        if self.has_track:
-            f = pinned_slopes if slopes else pinned_shapes
-            return f(x_axle, self.layout.rail_length, self.n_r)
-        out = np.zeros((x_axle.size, int(self.span_offsets[-1])))
-        f = pinned_slopes if slopes else pinned_shapes
-        for j, b in enumerate(self.case.bridges):
-            out[:, self.span_offsets[j]:self.span_offsets[j + 1]] = f(x_axle - self.layout.span_start[j], b.length, b.modes)
-        return out
-
     def surface_force_scale(self) -> float:
         """Force on the modelled running surface per wheel force F_wrz: one rail, or the whole deck."""
         return 1.0 if self.has_track else 2.0
@@ -298,14 +262,22 @@ class CoupledSystem:
 
     @cached_property
     def _coupling_blocks(self) -> dict[str, np.ndarray]:
-        """Parameter-free coupling products of the static stiffness (tributary-weighted for the layer)."""
+        """Parameter-free coupling products of the static stiffness (the layer per unit stiffness)."""
         phi_r = pinned_shapes(self.layout.fastener_x, self.layout.rail_length, self.n_r)
         sf = self.slab_at_fastener.toarray()
-        ss = self.slab_at_support.toarray()
-        bs = self.span_at_support.toarray()
-        w = (self.kl[:, 0] / self.layer_k[0])[:, None]  # tributary lengths
-        return {"rr": phi_r.T @ phi_r, "rs": phi_r.T @ sf, "ff": sf.T @ sf, "ss": ss.T @ (w * ss),
-                "sb": ss.T @ (w * bs), "bb": bs.T @ (w * bs)}
+        n_s, n_sl, n_b = self.n_s, self.layout.slab_start.size, int(self.span_offsets[-1])
+        ss = np.zeros((n_sl * n_s, n_sl * n_s))
+        sb = np.zeros((n_sl * n_s, n_b))
+        for j in range(n_sl):
+            rows = slice(j * n_s, (j + 1) * n_s)
+            ss[rows, rows] = self.layer_ss[j]
+            o, m = self.slab_span_offset[j], self.slab_span_modes[j]
+            sb[rows, o:o + m] = self.layer_sb[j, :, :m]
+        bb = np.zeros((n_b, n_b))
+        for b in range(len(self.case.bridges)):
+            o, o1 = self.span_offsets[b], self.span_offsets[b + 1]
+            bb[o:o1, o:o1] = self.layer_bb[b, :o1 - o, :o1 - o]
+        return {"rr": phi_r.T @ phi_r, "rs": phi_r.T @ sf, "ff": sf.T @ sf, "ss": ss, "sb": sb, "bb": bb}
 
     def _stiffness(self, q: int) -> np.ndarray:
         """Dense acceleration-per-displacement matrix of the structure for sample q (static solve)."""
