@@ -44,7 +44,8 @@ from .session import (LOGIN_CSRF_COOKIE, SESSION_COOKIE, SESSION_TTL_S, CsrfErro
 
 PREFIX = "/ui"
 HERE = Path(__file__).resolve().parent.parent
-STATIC = {"tsb.css": "text/css; charset=utf-8", "tsb.js": "text/javascript; charset=utf-8"}
+STATIC = {"tsb.css": "text/css; charset=utf-8", "tsb.js": "text/javascript; charset=utf-8",
+          "favicon.svg": "image/svg+xml"}
 STATES = list(get_args(JobState))
 PAGE_SIZE = 20
 SECURITY_HEADERS = {
