@@ -165,8 +165,10 @@ def stochastic_tables(doc: dict[str, Any], limits: list[dict[str, Any]]) -> list
     out = []
     for name, rows in r["tables"].items():
         label, unit, scale = RESPONSE_LABELS.get(name, (name, "SI", 1.0))
+        # the deck limit is on the filtered acceleration; the raw one (never below it) is a conservative check
+        raw_only = name == "bridge_acceleration" and "bridge_acceleration_filtered" not in r["tables"]
         kind = "carbody" if name == "carbody_acceleration" else "deck" if name == "bridge_acceleration_filtered" \
-            else None
+            or raw_only else None
         used = [lim for lim in limits if lim["response"] == kind]
         body = []
         for x in rows:
@@ -179,7 +181,8 @@ def stochastic_tables(doc: dict[str, Any], limits: list[dict[str, Any]]) -> list
         out.append({"title": f"max {label} [{unit}]", "name": name,
                     "headers": ["mean", "std", "mean − 3 std", "mean + 3 std", "min", "max", "deterministic",
                                 "deviation [%]", "points"],
-                    "limit_headers": [f"mean + 3 std ≤ {lim['limit']:g} m/s² ({lim['label']})" for lim in used],
+                    "limit_headers": [f"mean + 3 std ≤ {lim['limit']:g} m/s² ({lim['label']}"
+                                      + (", raw: conservative)" if raw_only else ")") for lim in used],
                     "rows": body})
     return out
 

@@ -222,3 +222,23 @@ def test_sign_out(service: Service) -> None:
     assert r.status_code == 303 and r.headers["location"] == "/ui/login"
     assert "tsb_session" not in c.cookies
     assert c.get("/ui/jobs", follow_redirects=False).status_code == 303
+
+
+def test_stochastic_report(service: Service, team: dict[str, Any]) -> None:
+    """A tiny stochastic study: random parameters, Tables 4-5 style statistics with checks, exceedances, PDF plots."""
+    c: TestClient = team["client"]
+    r = service.submit(team["key"], {"builtin": "small", "analysis": {
+        "kind": "stochastic", "speeds_kmh": [300], "n_points": 6, "random_resonance": False, "pdf_times": 20,
+        "pdf_cells": 20}})
+    assert r.status_code == 202, r.text
+    job = r.json()["id"]
+    assert service.wait(team["key"], job, 200)["state"] == "succeeded"
+    html = c.get(f"/ui/jobs/{job}").text
+    for table in ("random-parameters", "results-bridge_displacement", "results-bridge_acceleration",
+                  "results-carbody_acceleration", "results-exceedance"):
+        assert f'id="{table}"' in html, table
+    assert "mean + 3 std" in html and re.search(r'<td class="check (pass|fail)">', html)
+    kinds = service.client.get(f"/v1/jobs/{job}/plots", headers=service.headers(team["key"])).json()["kinds"]
+    assert "pdf" in kinds and re.findall(r'<img src="[^"]+/plots/([\w-]+)\.png"', html) == kinds
+    for kind in kinds:
+        assert c.get(f"/ui/jobs/{job}/plots/{kind}.png").content[:4] == b"\x89PNG"
