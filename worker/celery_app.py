@@ -50,7 +50,10 @@ class CeleryDispatcher:
     def submit(self, task_name: str, *ids: str) -> None:
         if task_name not in tasks.TASKS:
             raise KeyError(f"unknown task {task_name!r}")
-        self.app.send_task(task_name, args=list(ids), queue=self.queue)
+        # a broker that is briefly away (restart, failover) is retried for about 30 s before giving up
+        self.app.send_task(task_name, args=list(ids), queue=self.queue, retry=True,
+                           retry_policy={"max_retries": 20, "interval_start": 0.2, "interval_step": 0.5,
+                                         "interval_max": 2.0})
 
     def ping(self) -> bool:
         try:

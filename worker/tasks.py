@@ -62,7 +62,9 @@ def plan_job(job_id: str) -> list[FollowUp]:
     return [(CHUNK, cid) for cid in pending]
 
 
-WORKER_ID = f"{socket.gethostname()}:{os.getpid()}"
+def worker_id() -> str:
+    """host:pid of the process running a task (read per call: pool processes are forked after import)."""
+    return f"{socket.gethostname()}:{os.getpid()}"
 
 
 class _CancelCheck:
@@ -114,7 +116,7 @@ def run_chunk(chunk_id: str) -> list[FollowUp]:
             store.finish_job(job, "failed", reason)
             return []
         chunk.state, chunk.attempts, chunk.started_at = "running", chunk.attempts + 1, utcnow()
-        chunk.heartbeat_at, chunk.worker = chunk.started_at, WORKER_ID
+        chunk.heartbeat_at, chunk.worker = chunk.started_at, worker_id()
         case, analysis = store.job_inputs(s, job)
         spec, job_id, index = dict(chunk.spec), job.id, chunk.index
     stop = _CancelCheck(job_id, chunk_id, cfg.chunk_heartbeat_s)
@@ -190,6 +192,21 @@ def reap(lease_s: float | None = None, max_attempts: int | None = None, reduce_l
                                                func.coalesce(Job.dispatched_at, Job.created_at) < cutoff)):
             job.dispatched_at = now  # one retry per lease
             found.append((PLAN, job.id))
+        # a running job without any activity for a lease whose pending chunks wait: their messages were lost
+        # (e.g. a broker restarted without persistence); send them again
+        activity = (select(Chunk.job_id, func.max(func.coalesce(Chunk.heartbeat_at, Chunk.finished_at)).label("at"))
+                    .group_by(Chunk.job_id).subquery())
+        stalled = s.scalars(select(Job).outerjoin(activity, activity.c.job_id == Job.id)
+                            .where(Job.state == "running",
+                                   func.coalesce(Job.dispatched_at, Job.started_at, Job.created_at) < cutoff,
+                                   (activity.c.at.is_(None)) | (activity.c.at < cutoff))).all()
+        for job in stalled:
+            pending = s.scalars(select(Chunk.id).where(Chunk.job_id == job.id, Chunk.state == "pending")).all()
+            if pending:
+                job.dispatched_at = now
+                found += [(CHUNK, cid) for cid in pending]
+                log.warning("job %s made no progress for %.0f s: %d pending chunks queued again",
+                            job.id, lease, len(pending))
         reduce_cutoff = now - dt.timedelta(seconds=reduce_lease)
         for job in s.scalars(select(Job).where(Job.state == "reducing", Job.reduce_started_at < reduce_cutoff)):
             job.reduce_started_at = now  # one retry per lease
