@@ -31,3 +31,12 @@ def test_example_analyses_plan(name: str, case: str, n: int | None) -> None:
 def test_paper_stochastic_example_is_the_papers_study() -> None:
     a = studies.parse_analysis(json.loads((EXAMPLES / "paper-stochastic.json").read_text()))
     assert a.n_points == 144 and a.speeds() == [300.0 + 10 * i for i in range(11)] and a.pdf_speeds_kmh == [340.0]
+
+
+def test_paper_stochastic_example_runs_its_monte_carlo_without_non_physical_samples() -> None:
+    """Normals with the paper's cov 0.35 on the pads draw negative values in 500 samples; the example
+    truncates them (the user's choice, never silent clipping), so every sample is a valid case."""
+    a = studies.parse_analysis(json.loads((EXAMPLES / "paper-stochastic.json").read_text()))
+    assert a.monte_carlo is not None
+    cases = studies.sample_cases(solver.paper_case(), a, list(range(a.monte_carlo.n_samples)), kind="monte_carlo")
+    assert min(c.track.pad_damping for c in cases) > 0 and min(c.track.pad_stiffness for c in cases) > 0
