@@ -92,6 +92,12 @@ def install(app: FastAPI) -> None:
         p = Problem(exc.status_code, str(exc.detail), headers=dict(exc.headers or {}))
         return problem_response(p, request.url.path)
 
+    @app.exception_handler(OverflowError)
+    async def _overflow(request: Request, exc: OverflowError) -> JSONResponse:
+        return problem_response(validation_problem(
+            [{"field": "(body)", "pointer": "/", "rule": "out_of_range", "message": str(exc)}],
+            "a number in the request is out of range"), request.url.path)
+
     @app.exception_handler(DBAPIError)
     async def _database(request: Request, exc: DBAPIError) -> JSONResponse:
         if is_transient(exc):  # rolled back as a whole; the client may retry

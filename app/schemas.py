@@ -5,13 +5,22 @@ from __future__ import annotations
 import datetime as dt
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from typing import Annotated
 
 from solver import Case
 from solver.studies import Analysis
 
 JobState = Literal["queued", "running", "reducing", "succeeded", "failed", "cancelled"]
 FINAL_STATES = ("succeeded", "failed", "cancelled")
+
+
+def _as_utc(d: dt.datetime) -> dt.datetime:
+    """Stamps are stored in UTC; SQLite hands them back without the zone (RFC 3339 needs one)."""
+    return d if d.tzinfo is not None else d.replace(tzinfo=dt.timezone.utc)
+
+
+Stamp = Annotated[dt.datetime, AfterValidator(_as_utc)]
 
 
 class _In(BaseModel):
@@ -35,15 +44,15 @@ class TeamOut(BaseModel):
     id: str
     name: str
     is_admin: bool
-    created_at: dt.datetime
+    created_at: Stamp
 
 
 class KeyOut(BaseModel):
     id: str
     name: str
     prefix: str
-    created_at: dt.datetime
-    revoked_at: dt.datetime | None = None
+    created_at: Stamp
+    revoked_at: Stamp | None = None
 
 
 class NewKeyOut(KeyOut):
@@ -59,7 +68,7 @@ class ProjectOut(BaseModel):
     id: str
     name: str
     description: str
-    created_at: dt.datetime
+    created_at: Stamp
     team_id: str | None = Field(None, description="the owning team")
     shared: bool = Field(False, description="true when another team shares this project with the caller (read-only)")
 
@@ -72,7 +81,7 @@ class ShareOut(BaseModel):
     project_id: str
     team_id: str
     team_name: str
-    created_at: dt.datetime
+    created_at: Stamp
 
 
 class CaseSource(_In):
@@ -99,7 +108,7 @@ class CaseOut(BaseModel):
     name: str
     hash: str
     project_id: str | None
-    created_at: dt.datetime
+    created_at: Stamp
     case: dict[str, Any] | None = Field(None, description="the canonical case (on GET of one case)")
 
 
@@ -119,7 +128,7 @@ class Progress(BaseModel):
 
 
 class Timings(BaseModel):
-    created_at: dt.datetime
+    created_at: Stamp
     started_at: dt.datetime | None
     reduce_started_at: dt.datetime | None
     finished_at: dt.datetime | None
