@@ -42,6 +42,7 @@ class Settings:
     chunk_max_attempts: int = 3  # after that many starts the job fails
     reaper_interval_s: float = 15.0  # 0: no reaper thread in the API process
     db_retry_s: float = 10.0  # transient database errors are retried with backoff for this long
+    max_concurrent_requests: int = 32  # requests inside the API at once (below its 40 worker threads)
     extra: dict[str, str] = field(default_factory=dict)
 
     @property
@@ -77,4 +78,5 @@ def load_settings() -> Settings:
         chunk_max_attempts=_int("TSB_CHUNK_MAX_ATTEMPTS", 3),
         reaper_interval_s=_float("TSB_REAPER_INTERVAL_S", 15.0),
         db_retry_s=_float("TSB_DB_RETRY_S", 10.0),
+        max_concurrent_requests=_int("TSB_MAX_CONCURRENT_REQUESTS", 32),
     )

@@ -43,15 +43,21 @@ def backoff_delays(total_s: float, first_s: float = 0.1, cap_s: float = 2.0) -> 
         delay *= 2
 
 
+# Above the API's thread pool (40 threads): a request thread must never wait for a connection that
+# only a finishing request (whose cleanup needs a thread) can give back.
+POOL_OVERFLOW = 50
+
+
 def make_engine(url: str) -> Engine:
     """An engine for ``url``; SQLite gets its folder created, WAL, foreign keys and a busy timeout."""
     parsed = make_url(url)
     if parsed.get_backend_name() != "sqlite":
-        return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=20,
+        return create_engine(url, pool_pre_ping=True, pool_size=10, max_overflow=POOL_OVERFLOW,
                              connect_args={"connect_timeout": 5})
     if parsed.database and parsed.database != ":memory:":
         Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)
-    engine = create_engine(url, connect_args={"timeout": 60, "check_same_thread": False})
+    engine = create_engine(url, pool_size=10, max_overflow=POOL_OVERFLOW,
+                           connect_args={"timeout": 60, "check_same_thread": False})
 
     @event.listens_for(engine, "connect")
     def _on_connect(dbapi_conn, _record) -> None:  # type: ignore[no-untyped-def]
@@ -83,13 +89,14 @@ class Database:
         return self.engine.dialect.name == "sqlite"
 
     @contextmanager
-    def transaction(self) -> Iterator[Session]:
+    def transaction(self, connect: bool = True) -> Iterator[Session]:
         """A session in one transaction: committed on success, rolled back on any error.
 
         A database that is briefly unreachable when the transaction starts is retried with backoff
-        (for ``retry_s``); errors later in the transaction roll it back and propagate.
+        (for ``retry_s``); errors later in the transaction roll it back and propagate. ``connect=False``
+        leaves the connection (and SQLite's write lock) to the first query.
         """
-        session = self._begin()
+        session = self._begin(connect)
         try:
             yield session
             session.commit()
@@ -99,10 +106,16 @@ class Database:
         finally:
             session.close()
 
-    def _begin(self) -> Session:
+    def _begin(self, connect: bool = True) -> Session:
         delays = backoff_delays(self.retry_s)
         while True:
             session = self._sessions()
+            if self.is_sqlite or not connect:
+                # a file cannot be unreachable; and BEGIN IMMEDIATE must be taken lazily, by the thread that
+                # then runs the queries (taken here, an API dependency would hold the write lock while the
+                # handler waits for a thread that is itself waiting for that lock)
+                session.begin()
+                return session
             try:
                 session.begin()
                 session.connection()

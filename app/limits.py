@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import math
 import threading
 import time
@@ -94,3 +95,25 @@ class RateLimiter:
                 return 0
             self._buckets[key] = (tokens, now)
             return max(1, math.ceil((1.0 - tokens) / self.rate))
+
+
+class ConcurrencyGuard:
+    """At most ``limit`` requests inside the app at once; the rest wait on the event loop (no thread).
+
+    ``limit`` stays below the worker thread pool (40 threads): a request that holds a database
+    transaction (SQLite's write lock) always finds a thread to finish in, even when every other
+    request is waiting for that lock.
+    """
+
+    def __init__(self, app: ASGIApp, limit: int = 32):
+        self.app, self.limit = app, limit
+        self._sem: asyncio.Semaphore | None = None
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        if self._sem is None:
+            self._sem = asyncio.Semaphore(self.limit)
+        async with self._sem:
+            await self.app(scope, receive, send)
