@@ -90,9 +90,9 @@ class SpeedRange(_Model):
     def _ordered(self) -> "SpeedRange":
         if self.to_kmh < self.from_kmh:
             raise ValueError(f"to_kmh = {self.to_kmh} must be >= from_kmh = {self.from_kmh}")
-        n = math.floor((self.to_kmh - self.from_kmh) / self.step_kmh + 1e-9) + 1
-        if n > MAX_SPEEDS:
-            raise ValueError(f"step_kmh = {self.step_kmh} gives {n} speeds; at most {MAX_SPEEDS} are allowed")
+        ratio = (self.to_kmh - self.from_kmh) / self.step_kmh
+        if not ratio < MAX_SPEEDS:  # also catches an infinite ratio from a vanishing step
+            raise ValueError(f"step_kmh = {self.step_kmh} gives more than {MAX_SPEEDS} speeds, the most allowed")
         return self
 
     def speeds(self) -> list[float]:

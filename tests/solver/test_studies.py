@@ -366,3 +366,9 @@ def test_stochastic_defaults_are_the_papers():
     assert (an.n_points, an.method, an.r0_squared, len(an.random_parameters)) == (144, "glp", 1.2, 11)
     # without 340 km/h among the speeds the PDF speed defaults to the nearest one
     assert st.StochasticAnalysis(speeds_kmh=[300.0, 350.0]).pdf_speeds_kmh == [350.0]
+
+
+def test_a_vanishing_speed_step_is_a_validation_error_not_an_overflow():
+    """(to − from)/step overflows to inf for step → 0; it must be refused naming step_kmh."""
+    with pytest.raises(ValidationError, match="step_kmh"):
+        st.SpeedRange(from_kmh=100, to_kmh=400, step_kmh=1e-300)
