@@ -8,9 +8,6 @@ from __future__ import annotations
 
 import os
 import re
-import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 from typing import Iterator
@@ -18,49 +15,21 @@ from typing import Iterator
 import httpx
 import pytest
 
-from app.serve import free_port
+from tests.embedded import embedded_env, serving, tsb
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run"]
 
 
-def _tsb(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "app.cli", *args], env=env, capture_output=True, text=True,
-                          timeout=120)
-
-
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, str]]:
     """(base URL, admin key) of ``tsb serve`` on a fresh SQLite store with one local worker."""
-    tmp = tmp_path_factory.mktemp("browser")
-    port = free_port()
-    env = {**os.environ, "TSB_DATABASE_URL": f"sqlite:///{tmp / 'tsb.db'}", "TSB_LOCAL_WORKERS": "1"}
-    env.pop("TSB_DISPATCHER", None)
-    boot = _tsb(env, "bootstrap", "--team", "browser-team")
+    env = embedded_env(tmp_path_factory.mktemp("browser"))
+    boot = tsb(env, "bootstrap", "--team", "browser-team")
     assert boot.returncode == 0, boot.stderr
-    key = boot.stdout.strip().splitlines()[-1]
-    url = f"http://127.0.0.1:{port}"
-    proc = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--port", str(port)], env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + 60
-        while True:
-            try:
-                if httpx.get(f"{url}/readyz").status_code == 200:
-                    break
-            except httpx.TransportError:
-                pass
-            assert time.monotonic() < deadline and proc.poll() is None, "tsb serve did not become ready"
-            time.sleep(0.3)
-        yield url, key
-    finally:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+    with serving(env):
+        yield env["TSB_URL"], boot.stdout.strip().splitlines()[-1]
 
 
 @pytest.fixture(scope="module")
