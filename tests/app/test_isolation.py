@@ -87,3 +87,22 @@ def test_another_teams_resources_are_not_found(two_teams: tuple[Service, str, st
     by_project = service.client.get("/v1/jobs", params={"project_id": ids["project_id"]}, headers=h).json()
     assert by_project["items"] == []
     assert service.client.get(f"/v1/jobs/{ids['job_id']}", headers=service.headers(a)).json()["state"] == "succeeded"
+
+
+def test_keys_are_never_logged_and_revocation_is_immediate(two_teams, caplog: pytest.LogCaptureFixture) -> None:
+    """Every route is called with a valid, a wrong and a revoked key while all loggers record at DEBUG:
+    no token appears in any log record; the revoked key is refused (401) on the very next request."""
+    service, a, b, ids = two_teams
+    caplog.set_level("DEBUG")
+    new = service.client.post("/v1/keys", json={"name": "short-lived"}, headers=service.headers(b)).json()
+    token, key_id = new["token"], new["id"]
+    assert service.client.get("/v1/teams/me", headers=service.headers(token)).status_code == 200
+    assert service.client.delete(f"/v1/keys/{key_id}", headers=service.headers(b)).status_code == 204
+    assert service.client.get("/v1/teams/me", headers=service.headers(token)).status_code == 401
+    wrong = a[:-4] + "zzzz"
+    for method, path in _routes(service):
+        for key in (a, wrong, token):
+            _call(service, method, path, ids, key)
+    logged = caplog.text + " ".join(str(r.args) for r in caplog.records)
+    for secret in (a, b, wrong, token):
+        assert secret not in logged
