@@ -40,7 +40,7 @@ def serving(env: dict[str, str], ready_timeout_s: float = 60) -> Iterator[subpro
         deadline = time.monotonic() + ready_timeout_s
         while True:
             try:
-                if httpx.get(f"{env['TSB_URL']}/readyz").status_code == 200:
+                if httpx.get(f"{env['TSB_URL']}/readyz", timeout=10).status_code == 200:
                     break
             except httpx.TransportError:
                 pass

@@ -18,6 +18,8 @@ import pytest
 from tests.embedded import embedded_env, serving, tsb
 
 CHROMIUM = "/usr/bin/chromium"
+HTTP_TIMEOUT_S = 60  # a job submission validates the case; on a loaded 2-core CI machine that can exceed httpx's 5 s
+_http = httpx.Client(timeout=HTTP_TIMEOUT_S)
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
                  "--disable-sync", "--no-first-run"]
 
@@ -114,7 +116,7 @@ def test_sweep_in_the_browser(server: tuple[str, str], browser: object, tmp_path
         assert time.monotonic() < deadline, "the plots did not load"
         time.sleep(0.2)
     widths = page.evaluate("Array.from(document.images).map(i => [i.getAttribute('src'), i.naturalWidth])")
-    kinds = httpx.get(f"{url}/v1/jobs/{job_id}/plots", headers={"Authorization": f"Bearer {key}"}).json()["kinds"]
+    kinds = _http.get(f"{url}/v1/jobs/{job_id}/plots", headers={"Authorization": f"Bearer {key}"}).json()["kinds"]
     assert [src for src, _ in widths] == [f"/ui/jobs/{job_id}/plots/{k}.png" for k in kinds]
     assert all(w > 0 for _, w in widths), widths
     page.screenshot(path=str(shots / "job-report.png"), full_page=True)
@@ -135,12 +137,12 @@ def test_sweep_in_the_browser(server: tuple[str, str], browser: object, tmp_path
 
     # another team's job link: not found, nothing leaked
     admin = {"Authorization": f"Bearer {key}"}
-    other_key = httpx.post(f"{url}/v1/teams", json={"name": "other-team"}, headers=admin).json()["key"]["token"]
+    other_key = _http.post(f"{url}/v1/teams", json={"name": "other-team"}, headers=admin).json()["key"]["token"]
     other = {"Authorization": f"Bearer {other_key}"}
-    case = httpx.get(f"{url}/v1/cases", headers=admin).json()
-    foreign = httpx.post(f"{url}/v1/jobs", headers=other, json={
+    case = _http.get(f"{url}/v1/cases", headers=admin).json()
+    foreign = _http.post(f"{url}/v1/jobs", headers=other, json={
         "builtin": "hslm-a1", "analysis": {"kind": "deterministic", "speeds_kmh": [200]}}).json()["id"]
-    httpx.post(f"{url}/v1/jobs/{foreign}/cancel", headers=other)
+    _http.post(f"{url}/v1/jobs/{foreign}/cancel", headers=other)
     response = page.goto(f"{url}/ui/jobs/{foreign}")
     assert response is not None and response.status == 404
     assert "not found" in page.inner_text("main") and "HSLM" not in page.content()
