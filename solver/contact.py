@@ -42,12 +42,6 @@ class ContactLaw:
             return self.g * wheel_force ** (2.0 / 3.0)
         return wheel_force / self.stiffness
 
-    def stiffness_at(self, wheel_force: np.ndarray) -> np.ndarray:
-        """Tangent stiffness dF/dδ at a load (for the stability estimate)."""
-        if self.model == "hertz":
-            return 1.5 * np.maximum(wheel_force, 1.0) ** (1.0 / 3.0) / self.g
-        return np.full_like(np.asarray(wheel_force, dtype=float), self.stiffness)
-
 
 def contact_law(contact: Contact, wheel_radius: np.ndarray) -> ContactLaw:
     g = contact.hertz_constant if contact.hertz_constant is not None else hertz_constant(wheel_radius, contact.tread)
