@@ -1,4 +1,8 @@
-"""Wheel–rail contact laws: Hertz (eq. 12), linear spring, rigid (massless follower)."""
+"""Wheel–rail contact laws: Hertz (eq. 12), linear spring, rigid (massless follower).
+
+The laws are evaluated in the compiled kernel (`_kernel.rhs`); this module holds their
+constants and the static compression used for the equilibrium start.
+"""
 
 from __future__ import annotations
 
@@ -25,16 +29,6 @@ class ContactLaw:
     g: np.ndarray  # Hertz constant per axle (n_axles, 1)
     stiffness: float
     allow_separation: bool
-
-    def force(self, delta: np.ndarray, axles: np.ndarray) -> np.ndarray:
-        """F_wrz for compressions δ (len(axles), S) at the given axles."""
-        if self.model == "hertz":
-            g = self.g[axles]
-            if self.allow_separation:
-                return (np.maximum(delta, 0.0) / g) ** 1.5
-            return np.sign(delta) * (np.abs(delta) / g) ** 1.5  # bilateral: a benchmark idealisation
-        f = self.stiffness * delta
-        return np.maximum(f, 0.0) if self.allow_separation else f
 
     def static_compression(self, wheel_force: np.ndarray) -> np.ndarray:
         """δ₀ carrying a static F_wrz: G F^(2/3) (Hertz) or F/k (linear)."""

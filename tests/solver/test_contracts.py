@@ -167,3 +167,11 @@ def test_hslm_a_trains_have_2n_plus_14_axles_of_force_p(number):
     assert solver.resonance.characteristic_interval(solver.hslm_case(number)) == pytest.approx(coach)
     if number == 1:
         assert total == pytest.approx(397.525)  # domain §4.1 check
+
+
+def test_hertz_constants_of_worn_and_conical_treads():
+    """G of domain §5.2 at R = 0.46 m: worn 3.86·0.46^-0.115 e-8, conical 4.57·0.46^-0.149 e-8 m/N^(2/3)."""
+    from solver.contact import hertz_constant
+
+    assert hertz_constant(0.46, "worn") == pytest.approx(4.2206e-8, rel=1e-4)
+    assert hertz_constant(0.46, "conical") == pytest.approx(5.1306e-8, rel=1e-4)
