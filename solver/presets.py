@@ -49,9 +49,10 @@ def paper_case(irregularity: bool = True) -> Case:
     """The paper's case (§6.1, Table 1): 8 cars over 5 simply supported 32.5 m spans on slab track.
 
     The irregularity is a TB/T 3352-2014 (Chinese ballastless) sample, 1–120 m, seed 0. The
-    paper names no spectrum; this one reproduces its deterministic Table 4 column (0.085 g
-    at 300 km/h vs 0.083 g, 0.170 g at 340 km/h vs 0.169 g, raw midspan acceleration), while
-    the German low-interference spectrum (2.6 mm RMS) doubles the car-body response.
+    paper names no spectrum; this one gives its deterministic Table 4 magnitudes (raw midspan
+    acceleration 0.089–0.134 g over 300–400 km/h vs the paper's 0.083–0.169 g; seeds 0–2 give
+    0.13–0.17 g at 340 km/h), while the German low-interference spectrum (2.6 mm RMS) doubles
+    the car-body response.
     ``irregularity=False`` gives the smooth track.
     """
     irr = Irregularity(kind="spectrum", spectrum="chinese", wavelength_min=1.0, wavelength_max=120.0, seed=0)
