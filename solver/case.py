@@ -240,6 +240,13 @@ class Case(_Model):
                         f"rigid contact needs massless contact points: train.vehicles[{i}] has a wheel mass; "
                         "use contact.model='linear' with a high linear_stiffness"
                     )
+        else:
+            for i, v in enumerate(self.train.vehicles):
+                if v.kind == "sprung_mass" and v.unsprung_mass == 0:
+                    raise ValueError(
+                        f"train.vehicles[{i}].unsprung_mass = 0 is a massless contact point: it needs "
+                        f"contact.model='rigid' (a {self.contact.model} contact spring needs a wheel mass)"
+                    )
         return self
 
     # --- identity -------------------------------------------------------------------------

@@ -50,8 +50,10 @@ def test_unknown_fields_and_inverted_bands_are_refused():
     with pytest.raises(ValidationError, match="wavelength_min"):
         Irregularity(kind="spectrum", wavelength_min=50, wavelength_max=10)
     with pytest.raises(ValidationError, match="rigid contact"):
-        solver.paper_case().model_copy(update={"contact": Contact(model="rigid")}).model_validate(
-            solver.paper_case().model_dump() | {"contact": {"model": "rigid"}})
+        Case.model_validate(solver.paper_case().model_dump() | {"contact": {"model": "rigid"}})
+    massless = {"kind": "sprung_mass", "length": 10, "sprung_mass": 2e4, "suspension_stiffness": 1e6}
+    with pytest.raises(ValidationError, match="unsprung_mass = 0"):
+        Case.model_validate(solver.paper_case().model_dump() | {"train": {"vehicles": [massless]}})
 
 
 def test_unstable_time_step_is_refused_with_the_largest_stable_dt():
