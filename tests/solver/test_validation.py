@@ -133,7 +133,7 @@ def test_train_dropped_on_undeflected_track_settles_to_half_axle_load():
     assert late < 5e-3
 
 
-def test_moving_force_and_ten_dof_agree_on_smooth_track_with_stiff_contact():
+def test_moving_force_and_ten_dof_agree_on_smooth_track_at_low_speed():
     """Smooth track, slow train: the 10-DOF car loads the spans like its four static axle forces.
 
     Tolerance 2 % of the peak deflection: at 60 km/h the vehicle's inertial forces are small,
