@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -37,7 +38,7 @@ class Response:
     irregularity: Profile | None = None
     provenance: dict[str, Any] = field(default_factory=dict)
 
-    @property
+    @cached_property
     def bridge_midspan_acceleration_filtered(self) -> np.ndarray:
         """Deck acceleration low-passed to the EN 1990 A2 band (zero-phase Butterworth)."""
         fs = 1.0 / (self.t[1] - self.t[0])
