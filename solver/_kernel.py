@@ -1,21 +1,22 @@
 """Compiled inner loop of a passage: Zhai steps (eqs 14–16) over the coupled system (eqs 1–12).
 
-Everything per step runs inside numba: wheel–rail contact, the DST-I rail coupling
-(scipy.fft inside numba via rocket-fft, batched over samples), the slab and layer
-couplings, vehicle equations, running maxima and decimated records. `passage.py`
-prepares the arrays. Sample-major layout: X, V, A, Ap are (S, n_dof) so every inner
-loop runs over contiguous DOFs; the running-surface shapes (n_surface_modes, n_axles)
-are shared by the batch because all samples run at one speed.
+Everything per step runs inside numba: wheel–rail contact, the rail–pad–slab coupling
+(two DST-I per sample through one batched real FFT, rocket-fft's pocketfft), the slab
+and layer couplings, vehicle equations, running maxima and decimated records.
+`passage.py` prepares the arrays. Sample-major layout: X, V, A, Ap are (S, n_dof); the
+running-surface shapes (n_surface_modes, n_axles) are shared by the batch because all
+samples run at one speed, so the axle couplings are two matrix products (BLAS via
+np.dot). Measured per step in benchmarks/passage.py.
 """
 
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
-import scipy.fft
+import rocket_fft
 
 STATUS_DONE, STATUS_BLOWUP = 0, -1
-_RENORMALISE_EVERY = 2000  # steps between exact recomputations of the rotated rail shapes
+_AXIS1 = np.array([1], dtype=np.int64)  # FFT along the fastener axis of (rows, n)
 
 # Fast-math without 'nnan'/'ninf': the blow-up check must still see NaN and Inf.
 jit = nb.njit(cache=True, fastmath={"nsz", "arcp", "contract", "afn", "reassoc"})
@@ -36,20 +37,35 @@ def _profile(prof_x0, prof_dx, prof_z, x):
 
 
 @jit
-def set_shapes(t, speed, axle_x0, has_track, kl, span_start, span_len, span_off, shT, slT):
-    """Exact running-surface shapes at the axles, (n_surf, n_ax).
+def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT):
+    """Running-surface shapes at the axles, (n_surf, n_ax).
 
-    Rail (``has_track``): shT = sin(k π x / L_r), slT = cos(k π x / L_r) — the slope is
-    kl·slT; every axle stays on the rail (the layout keeps them inside its pinned ends).
+    Rail (``has_track``): shT = sin(k π x / L_r) and, when ``need_slope``, slT = cos(k π x / L_r)
+    (the slope is kl·slT), both by the three-term recurrence sin((k+1)θ) = 2cos θ sin kθ − sin((k−1)θ)
+    from θ = π x / L_r: 2 operations per entry instead of a sine, and no drift from step to step
+    (error ≲ k ε / sin θ, below 1e-12 while the axles keep the layout's margin from the rail ends).
     Spans: shT = sin, slT = the slope d/dx sin, zero off the span.
     """
     n_surf, n_ax = shT.shape
     if has_track:
-        for k in range(n_surf):
+        c2 = np.empty(n_ax)
+        for a in range(n_ax):
+            th = kl[0] * (axle_x0[a] + speed * t)
+            c2[a] = 2.0 * np.cos(th)
+            shT[0, a] = np.sin(th)
+            if n_surf > 1:
+                shT[1, a] = c2[a] * shT[0, a]
+            if need_slope:
+                slT[0, a] = 0.5 * c2[a]
+                if n_surf > 1:
+                    slT[1, a] = c2[a] * slT[0, a] - 1.0
+        for k in range(2, n_surf):
             for a in range(n_ax):
-                x = kl[k] * (axle_x0[a] + speed * t)
-                shT[k, a] = np.sin(x)
-                slT[k, a] = np.cos(x)
+                shT[k, a] = c2[a] * shT[k - 1, a] - shT[k - 2, a]
+        if need_slope:
+            for k in range(2, n_surf):
+                for a in range(n_ax):
+                    slT[k, a] = c2[a] * slT[k - 1, a] - slT[k - 2, a]
         return
     shT[:, :] = 0.0
     slT[:, :] = 0.0
@@ -65,15 +81,80 @@ def set_shapes(t, speed, axle_x0, has_track, kl, span_start, span_len, span_off,
 
 
 @jit
-def _rotate(rot_re, rot_im, shT, slT):
-    """Advance the rail shapes by one step: e^{ik(x+vΔt)} = e^{ikx} e^{ikvΔt} (shT = Im, slT = Re)."""
-    n, n_ax = shT.shape
-    for k in range(n):
-        rr, ri = rot_re[k], rot_im[k]
-        for a in range(n_ax):
-            re = slT[k, a] * rr - shT[k, a] * ri
-            shT[k, a] = slT[k, a] * ri + shT[k, a] * rr
-            slT[k, a] = re
+def _dst1_prepare(f, y, sj):
+    """Input of the length-n real FFT that yields the DST-I of f_1 … f_N (n = N + 1; Numerical Recipes' sinft).
+
+    y_j = sin(jπ/n)(f_j + f_{n−j}) + ½(f_j − f_{n−j}), j = 1 … n − 1, y_0 = 0.
+    """
+    n = y.size
+    y[0] = 0.0
+    for j in range(1, n):
+        a = f[j - 1]
+        b = f[n - j - 1]
+        y[j] = sj[j] * (a + b) + 0.5 * (a - b)
+
+
+@jit
+def _dst1_finish_pair(Y_rail, Y_slab, force, g_rail, n_r):
+    """DST-I from Y = rfft(y): F_m = Σ_j f_j sin(πjm/n) with F_1 = Re Y_0 / 2, F_2k = −Im Y_k, F_2k+1 = F_2k−1 + Re Y_k.
+
+    Rail row: force ← F − force for m = 1 … N (the slab side in ``force`` becomes F_i per rail).
+    Slab row: g_rail[m − 1] ← F_m for m = 1 … n_r. One loop for both keeps the two prefix sums in flight.
+    """
+    n_f = force.size
+    acc_r = 0.5 * Y_rail[0].real
+    acc_s = 0.5 * Y_slab[0].real
+    force[0] = acc_r - force[0]
+    g_rail[0] = acc_s
+    k_both = n_r // 2
+    for k in range(1, k_both + 1):
+        m = 2 * k
+        force[m - 1] = -Y_rail[k].imag - force[m - 1]
+        g_rail[m - 1] = -Y_slab[k].imag
+        acc_r += Y_rail[k].real
+        acc_s += Y_slab[k].real
+        if m < n_f:
+            force[m] = acc_r - force[m]
+        if m < n_r:
+            g_rail[m] = acc_s
+    for k in range(k_both + 1, n_f // 2 + 1):
+        m = 2 * k
+        force[m - 1] = -Y_rail[k].imag - force[m - 1]
+        acc_r += Y_rail[k].real
+        if m < n_f:
+            force[m] = acc_r - force[m]
+
+
+@jit
+def _fastener_gather(f_shape, f_slab, coef, out, slots):
+    """out_i = Σ_m φ_m(x_i) coef[slab(i), m]: the slab side at every fastener (len(slots) = slab modes)."""
+    n_s = len(slots)
+    for i in range(f_shape.shape[0]):
+        b = f_slab[i] * n_s
+        v = 0.0
+        for m in range(len(slots)):
+            v += f_shape[i, m] * coef[b + m]
+        out[i] = v
+
+
+@jit
+def _fastener_scatter(f_shape, f_start, force, out, slots):
+    """out[slab, m] = 2 Σ_{i on the slab} φ_m(x_i) F_i: both rails' fastener forces on the slab modes (eq. 6)."""
+    n_s = len(slots)
+    for sl in range(f_start.size - 1):
+        b = sl * n_s
+        for m in range(len(slots)):
+            out[b + m] = 0.0
+        i = f_start[sl]
+        while i + 1 < f_start[sl + 1]:  # two fasteners at a time: half the dependency chain
+            f0, f1 = 2.0 * force[i], 2.0 * force[i + 1]
+            for m in range(len(slots)):
+                out[b + m] += f_shape[i, m] * f0 + f_shape[i + 1, m] * f1
+            i += 2
+        if i < f_start[sl + 1]:
+            f0 = 2.0 * force[i]
+            for m in range(len(slots)):
+                out[b + m] += f_shape[i, m] * f0
 
 
 @jit
@@ -83,26 +164,23 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
      n_ax) = ip[0], ip[1], ip[2], ip[3], ip[4], ip[5], ip[6], ip[7], ip[8], ip[9], ip[10], ip[11], ip[12]
     speed, k_lin, surf_scale, prof_x0, prof_dx = fp[0], fp[1], fp[2], fp[3], fp[4]
     (shT, slT, kl, axle_x0, wheel_dof, g_hertz, prof_z, mov_axles, mov_load,
-     rail_om2, rail_scale, kp, cp, f_shapeT, f_start, slab_span, slab_span_off, slab_span_n, span_off,
-     layer_ss, layer_sb, layer_bb, layer_k, layer_c, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
-     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, w_pad, w_aux, z0, z0s, cq, cb) = arr
+     rail_om2, rail_scale, kp, cp, f_shape, f_slab, f_start, slab_span, slab_span_off, slab_span_n, span_off,
+     layer_ss, layer_bs, layer_bb, layer_k, layer_c, slab_om2, slab_scale, span_om2, span_2zw, span_scale,
+     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, x_surf, g_wheel, f_force, g_rail, fft_in, fft_out,
+     sin_half, z0, z0s, cq, cb, slots) = arr
     S = X.shape[0]
-    n_s = f_shapeT.shape[0]
+    n_s = len(slots)
     for a in range(n_ax):
         z0[a], z0s[a] = _profile(prof_x0, prof_dx, prof_z, axle_x0[a] + speed * t)
-    # ---- running surface under the axles (shape rows read once for the whole batch)
+    # ---- running surface under the axles: (S, n_surf) @ (n_surf, n_ax) through BLAS
     for s in range(S):
-        for a in range(n_ax):
-            sv[s, a] = z0[a]
-    for k in range(n_surf):
-        row = shT[k]
-        for s in range(S):
-            xk = X[s, surf0 + k]
-            us = sv[s]
-            for a in range(n_ax):
-                us[a] += row[a] * xk
+        for k in range(n_surf):
+            x_surf[s, k] = X[s, surf0 + k]
+    np.dot(x_surf, shT, sv)
     for s in range(S):
         Xs, Vs, As, Ps, us = X[s], V[s], A[s], P[s], sv[s]
+        for a in range(n_ax):
+            us[a] += z0[a]
         # ---- contact forces (eq. 12)
         for a in range(n_ax):
             d = wheel_dof[a]
@@ -110,11 +188,13 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                 delta = Xs[d] - us[a]
                 if model == 0:
                     if delta > 0.0:
-                        Ps[a] = (delta / g_hertz[a]) ** 1.5
+                        r = delta / g_hertz[a]
+                        Ps[a] = r * np.sqrt(r)
                     elif allow_sep:
                         Ps[a] = 0.0
                     else:
-                        Ps[a] = -((-delta / g_hertz[a]) ** 1.5)
+                        r = -delta / g_hertz[a]
+                        Ps[a] = -r * np.sqrt(r)
                 else:
                     f = k_lin * delta
                     Ps[a] = f if (f > 0.0 or not allow_sep) else 0.0
@@ -131,49 +211,42 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                 fs = sm_par[s, m, 2] * (Xs[d] - us[a]) + sm_par[s, m, 3] * (Vs[d] - ud)
                 Ps[a] = 0.5 * (sm_par[s, m, 4] + fs)
                 As[d] = -fs / sm_par[s, m, 0]
-        if has_track:  # k_p η + c_p η̇ of the rail modes, zero-padded to N_f for the DST
-            wa = w_aux[s]
-            for k in range(n_r):
-                wa[k] = kp[s] * Xs[k] + cp[s] * Vs[k]
-            for k in range(n_r, n_f):
-                wa[k] = 0.0
     if has_track:
-        # rail at the fasteners: Σ_k a_k sin(πki/(N_f+1)) = DST-I / 2
-        w_pad[:, :] = scipy.fft.dst(w_aux, type=1, axis=1)
+        # Pads (eq. 12): F_i = k_p (Z_r − Z_s) + c_p (Ż_r − Ż_s) at fastener i. The rail's own
+        # part is diagonal in its modes (Σ_i sin(πik/n) sin(πik'/n) = n/2 δ_kk', n = N_f + 1),
+        # so one step needs two independent DST-I: the rail modes to the fasteners (for the slabs)
+        # and the slab side at the fasteners to the rail modes. Both go through one batched FFT.
         for s in range(S):
-            Xs, Vs, wp = X[s], V[s], w_pad[s]
+            Xs, Vs = X[s], V[s]
             ks, cs = kp[s], cp[s]
             for j in range(slab1 - slab0):
                 cq[j] = ks * Xs[slab0 + j] + cs * Vs[slab0 + j]
-            for i in range(n_f):
-                wp[i] *= 0.5
-            for sl in range(f_start.size - 1):  # F_rsz = k_p (Z_r − Z_s) + c_p (Ż_r − Ż_s) (eq. 12)
-                for m in range(n_s):
-                    c = cq[sl * n_s + m]
-                    for i in range(f_start[sl], f_start[sl + 1]):
-                        wp[i] -= f_shapeT[m, i] * c
-        w_aux[:, :] = scipy.fft.dst(w_pad, type=1, axis=1)
-    if has_track:
-        for k in range(n_r):  # rail modes, eq. (5); shape rows read once for the whole batch
-            row = shT[k]
-            for s in range(S):
-                Ps = P[s]
-                g = 0.0
-                for a in range(n_ax):
-                    g += row[a] * Ps[a]
-                A[s, k] = rail_scale[s] * (surf_scale * g - 0.5 * w_aux[s, k]) - rail_om2[s, k] * X[s, k]
+            _fastener_gather(f_shape, f_slab, cq, f_force[s], slots)
+            wr = g_rail[s]  # (n_f,): entries past n_r stay zero
+            for k in range(n_r):
+                wr[k] = ks * Xs[k] + cs * Vs[k]
+            _dst1_prepare(wr, fft_in[2 * s], sin_half)
+            _dst1_prepare(f_force[s], fft_in[2 * s + 1], sin_half)
+        rocket_fft.r2c(fft_in, fft_out, _AXIS1, True, 1.0, 1)
+        for s in range(S):
+            # f_force: rail side minus slab side = F_i per rail; g_rail[:n_r]: Σ_i (slab side)_i sin(πik/n)
+            _dst1_finish_pair(fft_out[2 * s], fft_out[2 * s + 1], f_force[s], g_rail[s], n_r)
+        # rail modes, eq. (5): wheel forces through BLAS, (S, n_ax) @ (n_ax, n_r)
+        np.dot(P, shT.T, g_wheel)
+        half_n = 0.5 * (n_f + 1)
+        for s in range(S):
+            Xs, Vs, As, gw, gr = X[s], V[s], A[s], g_wheel[s], g_rail[s]
+            ks, cs, rs = kp[s], cp[s], rail_scale[s]
+            om2 = rail_om2[s]
+            for k in range(n_r):
+                own = ks * Xs[k] + cs * Vs[k]
+                As[k] = rs * (surf_scale * gw[k] - half_n * own + gr[k]) - om2[k] * Xs[k]
     for s in range(S):
         Xs, Vs, As, Ps = X[s], V[s], A[s], P[s]
         if has_track:
-            wp = w_pad[s]
-            for j in range(slab0, span1):
+            for j in range(slab1, span1):
                 As[j] = 0.0
-            for sl in range(f_start.size - 1):  # two rails load each slab (eq. 6)
-                for m in range(n_s):
-                    f = 0.0
-                    for i in range(f_start[sl], f_start[sl + 1]):
-                        f += f_shapeT[m, i] * wp[i]
-                    As[slab0 + sl * n_s + m] += 2.0 * f
+            _fastener_scatter(f_shape, f_start, f_force[s], As[slab0:slab1], slots)
             # F_sbz between slabs and spans or subgrade (eq. 12), aggregated per slab and span
             lk, lc = layer_k[s], layer_c[s]
             for j in range(slab1 - slab0):
@@ -182,22 +255,20 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr):
                 cb[j] = lk * Xs[span0 + j] + lc * Vs[span0 + j]
             for sl in range(slab_span.size):
                 j0 = sl * n_s
-                for m in range(n_s):
+                for m in range(len(slots)):
                     f = 0.0
-                    for q in range(n_s):
+                    for q in range(len(slots)):
                         f += layer_ss[sl, m, q] * cq[j0 + q]
                     As[slab0 + j0 + m] -= f
                 if slab_span[sl] >= 0:
                     o = slab_span_off[sl]
-                    for m in range(n_s):
-                        f = 0.0
-                        for q in range(slab_span_n[sl]):
-                            f += layer_sb[sl, m, q] * cb[o + q]
-                        As[slab0 + j0 + m] += f
                     for q in range(slab_span_n[sl]):
+                        cbq = cb[o + q]
                         f = 0.0
-                        for m in range(n_s):
-                            f += layer_sb[sl, m, q] * cq[j0 + m]
+                        for m in range(len(slots)):
+                            w = layer_bs[sl, q, m]
+                            As[slab0 + j0 + m] += w * cbq
+                            f += w * cq[j0 + m]
                         As[span0 + o + q] += f
             for b in range(span_off.size - 1):
                 o = span_off[b]
@@ -295,10 +366,11 @@ def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo
     Returns (status, last step); STATUS_BLOWUP when a displacement is non-finite or
     exceeds ``blowup`` [m].
     """
-    rot_re, rot_im, kl, axle_x0, span_start, span_len, span_off = geo
+    kl, axle_x0, span_start, span_len, span_off = geo
     mid, ten_dof0, half_len = obs
     shT, slT = arr[0], arr[1]
     has_track = ip[8] == 1
+    need_slope = ip[11] == 1
     span0 = ip[6]
     speed = fp[0]
     S, n = X.shape
@@ -312,10 +384,7 @@ def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo
                 V[s, j] += cv0 * a - cv1 * ap
                 Ap[s, j] = a
         t = step * dt
-        if has_track and step % _RENORMALISE_EVERY != 0:
-            _rotate(rot_re, rot_im, shT, slT)
-        else:
-            set_shapes(t, speed, axle_x0, has_track, kl, span_start, span_len, span_off, shT, slT)
+        set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT)
         rhs(t, X, V, A, P, sv, ip, fp, arr)
         observe(step, X, A, P, span0, mid, ten_dof0, half_len, recs, decimation)
         if step % 200 == 0 or step == n1:

@@ -49,7 +49,7 @@ def train_axle_offsets(case: Case) -> np.ndarray:
 
 
 def fast_fastener_count(minimum: int) -> int:
-    """Smallest N ≥ minimum with N + 1 a fast FFT length (DST-I of size N uses FFT 2(N + 1))."""
+    """Smallest N ≥ minimum with N + 1 a fast FFT length (the kernel's DST-I of size N is a real FFT of N + 1)."""
     return fft.next_fast_len(minimum + 1, real=True) - 1
 
 

@@ -1,8 +1,8 @@
 """One passage of the train at constant speed: static start, stability check, compiled stepping.
 
 Wheel positions are the same for every sample at one speed, so the running-surface mode
-shapes at the axles are shared by the batch; for the rail they are advanced by a complex
-phase rotation (e^{ik(x+vΔt)} = e^{ikx} e^{ikvΔt}) and recomputed exactly every 2000 steps.
+shapes at the axles are shared by the batch; the kernel regenerates them every step from
+one sine and one cosine per axle (`_kernel.set_shapes`).
 """
 
 from __future__ import annotations
@@ -98,13 +98,14 @@ class Passage:
         e = np.zeros(0, np.int64)
         if sysm.has_track:
             track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp),
-                     f64(sysm.fastener_shape.T), i64(sysm.fastener_start), i64(lay.slab_span), i64(sysm.slab_span_offset),
-                     i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss), f64(sysm.layer_sb),
+                     f64(sysm.fastener_shape), i64(lay.fastener_slab), i64(sysm.fastener_start), i64(lay.slab_span),
+                     i64(sysm.slab_span_offset), i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss),
+                     f64(sysm.layer_sb.transpose(0, 2, 1)),
                      f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c), by_sample(sysm.slab_om2),
                      f64(sysm.slab_scale))
         else:
-            track = (z(S, 0), z(S), z(S), z(S), z(1, 0), np.zeros(1, np.int64), e, e, e, i64(sysm.span_offsets), z(0, 1, 1), z(0, 1, 1),
-                     z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
+            track = (z(S, 0), z(S), z(S), z(S), z(0, 1), e, np.zeros(1, np.int64), e, e, e, i64(sysm.span_offsets),
+                     z(0, 1, 1), z(0, 1, 1), z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
         ten = sysm.ten
         if ten is not None:
             ten_dof0 = i64(sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids)))
@@ -124,21 +125,26 @@ class Passage:
         mov_axles = i64(mov.axle_ids) if mov is not None else e
         mov_load = by_sample(mov.axle_load) if mov is not None else z(S, 0)
         n_slab_dofs = sysm.slab_dofs.stop - sysm.slab_dofs.start
-        work = (z(S, sysm.n_f), z(S, sysm.n_f), z(n_ax), z(n_ax), z(n_slab_dofs), z(int(sysm.span_offsets[-1])))
+        n_fft = sysm.n_f + 1 if sysm.has_track else 2  # DST-I of the N_f fasteners by a real FFT of N_f + 1
+        # the slab-mode count as a tuple length: the compiler unrolls the short slab loops
+        # (the no-track case takes the default's 6 and so shares its compiled kernel)
+        slots = (0,) * (sysm.n_s if sysm.has_track else 6)
+        work = (z(S, n_surf), z(S, sysm.n_r), z(S, sysm.n_f), z(S, sysm.n_f), z(2 * S, n_fft),
+                np.zeros((2 * S, n_fft // 2 + 1), np.complex128), np.sin(np.pi * np.arange(n_fft) / n_fft), z(n_ax), z(n_ax),
+                z(n_slab_dofs), z(int(sysm.span_offsets[-1])), slots)
         self.arr = (self.shT, self.slT, self.kl, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]), prof[2], mov_axles, mov_load,
                     *track, by_sample(sysm.span_om2), by_sample(sysm.span_2zw), by_sample(sysm.span_scale),
                     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)
         self.sv = sv
         self.obs = (f64(sysm.midspan), ten_dof0, half_len)
-        rot = np.exp(1j * self.kl * sysm.speed * self.dt)
-        self.geo = (f64(rot.real), f64(rot.imag), self.kl, axle_x0, f64(lay.span_start), f64(lay.span_length),
-                    i64(sysm.span_offsets))
+        self.geo = (self.kl, axle_x0, f64(lay.span_start), f64(lay.span_length), i64(sysm.span_offsets))
         self._alloc_records()
 
     # -------------------------------------------------------------- pieces
     def _set_shapes(self, t: float) -> None:
-        _, _, kl, axle_x0, span_start, span_len, span_off = self.geo
-        K.set_shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), kl, span_start, span_len, span_off, self.shT, self.slT)
+        kl, axle_x0, span_start, span_len, span_off = self.geo
+        K.set_shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), True, kl, span_start, span_len, span_off,
+                     self.shT, self.slT)
 
     def accelerations(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
         """Right-hand side of the coupled system (the kernel's) at time t with the current shapes; X, V (S, n)."""
