@@ -257,8 +257,22 @@ class CoupledSystem:
                 rhs[self.rail_dofs] = self.rail_scale[q] * f
             else:
                 rhs[self.span_dofs] = self.span_scale[:, q] * f
-            out[:, q] = lu_solve(lu_factor(self._stiffness(q), check_finite=False), rhs, check_finite=False)
+            out[:, q] = self._solve_static(self._stiffness(q), rhs)
         return out
+
+    def _solve_static(self, k: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve k x = rhs; with a track the rail block is diagonal (the DST-I is orthogonal:
+        Φᵀ Φ = (N_f + 1)/2 · I over the kept modes), so the rail is condensed out first and only
+        the slab–span Schur complement is factorised."""
+        if not self.has_track:
+            return lu_solve(lu_factor(k, check_finite=False), rhs, check_finite=False)
+        r = self.n_r
+        d = np.diag(k)[:r]
+        k_ro = k[:r, r:] / d[:, None]  # D⁻¹ K_r,rest
+        schur = k[r:, r:] - k[r:, :r] @ k_ro
+        b_rest = rhs[r:] - k[r:, :r] @ (rhs[:r] / d)
+        x_rest = lu_solve(lu_factor(schur, check_finite=False), b_rest, check_finite=False)
+        return np.concatenate([rhs[:r] / d - k_ro @ x_rest, x_rest])
 
     @cached_property
     def _coupling_blocks(self) -> dict[str, np.ndarray]:
@@ -277,7 +291,9 @@ class CoupledSystem:
         for b in range(len(self.case.bridges)):
             o, o1 = self.span_offsets[b], self.span_offsets[b + 1]
             bb[o:o1, o:o1] = self.layer_bb[b, :o1 - o, :o1 - o]
-        return {"rr": phi_r.T @ phi_r, "rs": phi_r.T @ sf, "ff": sf.T @ sf, "ss": ss, "sb": sb, "bb": bb}
+        # Φᵀ Φ is (N_f + 1)/2 · I exactly in exact arithmetic (DST-I orthogonality); kept diagonal here
+        rr = np.eye(self.n_r) * (self.n_f + 1) / 2
+        return {"rr": rr, "rs": phi_r.T @ sf, "ff": sf.T @ sf, "ss": ss, "sb": sb, "bb": bb}
 
     def _stiffness(self, q: int) -> np.ndarray:
         """Dense acceleration-per-displacement matrix of the structure for sample q (static solve)."""
