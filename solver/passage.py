@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from . import _kernel as K
 from .case import Case
@@ -241,18 +242,21 @@ class Passage:
         recs = self._recs()
         K.observe(0, X, A, self.P, int(self.ip[6]), *self.obs, recs, self.decimation)
         n = 0
-        while n < self.n_steps:
-            n1 = min(n + BLOCK_STEPS, self.n_steps)
-            status, last = K.run_steps(n, n1, self.dt, s.psi, s.phi, s.blowup_displacement, X, V, A, Ap, self.P,
-                                       self.sv, self.ip, self.fp, self.arr, self.geo, self.obs, recs, self.decimation)
-            if status == K.STATUS_BLOWUP:
-                raise BlowUpError(f"the integration blew up at t = {last * self.dt:.4f} s (step {last}): "
-                                  f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
-                                  "or became non-finite")
-            n = n1
-            if progress is not None:
-                progress(n, self.n_steps)
-            if should_stop is not None and n < self.n_steps and should_stop(n):
-                return IntegrationResult(1, STATUS_MESSAGES[1], n)
+        # The kernel's two small matrix products per step lose to thread hand-offs: BLAS runs on
+        # the calling thread (one passage = one core; workers run passages side by side).
+        with threadpool_limits(limits=1, user_api="blas"):
+            while n < self.n_steps:
+                n1 = min(n + BLOCK_STEPS, self.n_steps)
+                status, last = K.run_steps(n, n1, self.dt, s.psi, s.phi, s.blowup_displacement, X, V, A, Ap, self.P,
+                                           self.sv, self.ip, self.fp, self.arr, self.geo, self.obs, recs, self.decimation)
+                if status == K.STATUS_BLOWUP:
+                    raise BlowUpError(f"the integration blew up at t = {last * self.dt:.4f} s (step {last}): "
+                                      f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
+                                      "or became non-finite")
+                n = n1
+                if progress is not None:
+                    progress(n, self.n_steps)
+                if should_stop is not None and n < self.n_steps and should_stop(n):
+                    return IntegrationResult(1, STATUS_MESSAGES[1], n)
         self.final_state = (X, V)
         return IntegrationResult(0, STATUS_MESSAGES[0], self.n_steps)
