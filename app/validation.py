@@ -25,9 +25,10 @@ from .schemas import ValidateIn, ValidateOut
 from .store import ANALYSIS
 
 # Rough wall time of one integration step on one core: STEP_S + DOF_S * (degrees of freedom),
-# fitted to the 'small' and 'paper' cases on the 2-core development machine.
-STEP_S = 1.7e-5
-DOF_S = 4.0e-8
+# fitted to single passages of the 'small' (23 µs) and 'paper' (55 µs) cases on the 2-core
+# development machine (benchmarks/passage.py); batched samples take about 60 % of it.
+STEP_S = 1.0e-5
+DOF_S = 3.0e-8
 # The frequency band whose wavelengths a passage excites in the deck check (EN 1990 A2 up to the deck filter).
 EXCITED_LOW_HZ = 0.5
 

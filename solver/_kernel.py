@@ -1,7 +1,7 @@
 """Compiled inner loop of a passage: Zhai steps (eqs 14–16) over the coupled system (eqs 1–12).
 
 Everything per step runs inside numba: wheel–rail contact, the rail–pad–slab coupling
-(two DST-I per sample through one batched real FFT, rocket-fft's pocketfft), the slab
+(two DST-I per sample through one batched real FFT, rocket-fft's ducc0), the slab
 and layer couplings, vehicle equations, running maxima and decimated records.
 `passage.py` prepares the arrays. Sample-major layout: X, V, A, Ap are (S, n_dof); the
 running-surface shapes (n_surface_modes, n_axles) are shared by the batch because all
