@@ -59,13 +59,9 @@ def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_le
                 slT[0, a] = 0.5 * c2[a]
                 if n_surf > 1:
                     slT[1, a] = c2[a] * slT[0, a] - 1.0
-        for k in range(2, n_surf):
-            for a in range(n_ax):
-                shT[k, a] = c2[a] * shT[k - 1, a] - shT[k - 2, a]
+        _recur_rows(shT, c2)
         if need_slope:
-            for k in range(2, n_surf):
-                for a in range(n_ax):
-                    slT[k, a] = c2[a] * slT[k - 1, a] - slT[k - 2, a]
+            _recur_rows(slT, c2)
         return
     shT[:, :] = 0.0
     slT[:, :] = 0.0
@@ -78,6 +74,34 @@ def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_le
                     kk = (k - span_off[j] + 1) * np.pi / span_len[j]
                     shT[k, a] = np.sin(kk * xi)
                     slT[k, a] = kk * np.cos(kk * xi)
+
+
+@jit
+def _recur_rows(tab, c2):
+    """Rows 2, 3, … of tab[k, a] = c2[a] tab[k − 1, a] − tab[k − 2, a] from rows 0 and 1.
+
+    Four rows per pass over the axles: a pass per row is dominated by loop overhead
+    (32 axles), four per pass halve the time (measured 10.5 → 6.1 µs for 749 × 32).
+    """
+    n, n_ax = tab.shape
+    k = 2
+    while k + 4 <= n:
+        r0, r1, o0, o1, o2, o3 = tab[k - 2], tab[k - 1], tab[k], tab[k + 1], tab[k + 2], tab[k + 3]
+        for a in range(n_ax):
+            c = c2[a]
+            x0 = c * r1[a] - r0[a]
+            x1 = c * x0 - r1[a]
+            x2 = c * x1 - x0
+            x3 = c * x2 - x1
+            o0[a] = x0
+            o1[a] = x1
+            o2[a] = x2
+            o3[a] = x3
+        k += 4
+    while k < n:
+        for a in range(n_ax):
+            tab[k, a] = c2[a] * tab[k - 1, a] - tab[k - 2, a]
+        k += 1
 
 
 @jit
