@@ -101,9 +101,8 @@ class Passage:
             track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp),
                      f64(sysm.fastener_shape), i64(lay.fastener_slab), i64(sysm.fastener_start), i64(lay.slab_span),
                      i64(sysm.slab_span_offset), i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss),
-                     f64(sysm.layer_sb.transpose(0, 2, 1)),
-                     f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c), by_sample(sysm.slab_om2),
-                     f64(sysm.slab_scale))
+                     f64(sysm.layer_sb.transpose(0, 2, 1)), f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c),
+                     by_sample(sysm.slab_om2), f64(sysm.slab_scale))
         else:
             track = (z(S, 0), z(S), z(S), z(S), z(0, 1), e, np.zeros(1, np.int64), e, e, e, i64(sysm.span_offsets),
                      z(0, 1, 1), z(0, 1, 1), z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
@@ -130,6 +129,9 @@ class Passage:
         # the slab-mode count as a tuple length: the compiler unrolls the short slab loops
         # (the no-track case takes the default's 6 and so shares its compiled kernel)
         slots = (0,) * (sysm.n_s if sysm.has_track else 6)
+        # scratch: surface modes at the axles' rows, wheel forces on the rail modes, fastener forces,
+        # slab side on the rail modes (zero past n_r), FFT in/out, sin(jπ/n), profile at the axles,
+        # pad/layer combinations of the slab and span modes
         work = (z(S, n_surf), z(S, sysm.n_r), z(S, sysm.n_f), z(S, sysm.n_f), z(2 * S, n_fft),
                 np.zeros((2 * S, n_fft // 2 + 1), np.complex128), np.sin(np.pi * np.arange(n_fft) / n_fft), z(n_ax), z(n_ax),
                 z(n_slab_dofs), z(int(sysm.span_offsets[-1])), slots)
