@@ -37,8 +37,8 @@ def _profile(prof_x0, prof_dx, prof_z, x):
 
 
 @jit
-def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT):
-    """Running-surface shapes at the axles, (n_surf, n_ax).
+def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT, c2):
+    """Running-surface shapes at the axles, (n_surf, n_ax); c2 (n_ax,) is scratch for 2 cos θ.
 
     Rail (``has_track``): shT = sin(k π x / L_r) and, when ``need_slope``, slT = cos(k π x / L_r)
     (the slope is kl·slT), both by the three-term recurrence sin((k+1)θ) = 2cos θ sin kθ − sin((k−1)θ)
@@ -48,7 +48,6 @@ def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_le
     """
     n_surf, n_ax = shT.shape
     if has_track:
-        c2 = np.empty(n_ax)
         for a in range(n_ax):
             th = kl[0] * (axle_x0[a] + speed * t)
             c2[a] = 2.0 * np.cos(th)
@@ -390,7 +389,7 @@ def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo
     Returns (status, last step); STATUS_BLOWUP when a displacement is non-finite or
     exceeds ``blowup`` [m].
     """
-    kl, axle_x0, span_start, span_len, span_off = geo
+    kl, axle_x0, span_start, span_len, span_off, c2 = geo
     mid, ten_dof0, half_len = obs
     shT, slT = arr[0], arr[1]
     has_track = ip[8] == 1
@@ -408,7 +407,7 @@ def run_steps(n0, n1, dt, psi, phi, blowup, X, V, A, Ap, P, sv, ip, fp, arr, geo
                 V[s, j] += cv0 * a - cv1 * ap
                 Ap[s, j] = a
         t = step * dt
-        set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT)
+        set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT, c2)
         rhs(t, X, V, A, P, sv, ip, fp, arr)
         observe(step, X, A, P, span0, mid, ten_dof0, half_len, recs, decimation)
         if step % 200 == 0 or step == n1:

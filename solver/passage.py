@@ -140,14 +140,13 @@ class Passage:
                     ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)
         self.sv = sv
         self.obs = (f64(sysm.midspan), ten_dof0, half_len)
-        self.geo = (self.kl, axle_x0, f64(lay.span_start), f64(lay.span_length), i64(sysm.span_offsets))
+        self.geo = (self.kl, axle_x0, f64(lay.span_start), f64(lay.span_length), i64(sysm.span_offsets), z(n_ax))
         self._alloc_records()
 
     # -------------------------------------------------------------- pieces
     def _set_shapes(self, t: float) -> None:
-        kl, axle_x0, span_start, span_len, span_off = self.geo
-        K.set_shapes(t, self.sys.speed, axle_x0, bool(self.ip[8]), True, kl, span_start, span_len, span_off,
-                     self.shT, self.slT)
+        K.set_shapes(t, self.sys.speed, self.geo[1], bool(self.ip[8]), True, self.geo[0], *self.geo[2:5],
+                     self.shT, self.slT, self.geo[5])
 
     def accelerations(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
         """Right-hand side of the coupled system (the kernel's) at time t with the current shapes; X, V (S, n)."""
@@ -231,7 +230,15 @@ class Passage:
 
         ``start="static"`` begins in static equilibrium; ``"undeflected"`` drops the train
         from an undeflected track (all DOFs zero), used to check that it settles.
+        BLAS runs on the calling thread throughout: one passage is one core (workers run
+        passages side by side), and the kernel's two small matrix products per step lose
+        to thread hand-offs (a second OpenBLAS thread made a passage 25 % slower).
         """
+        with threadpool_limits(limits=1, user_api="blas"):
+            return self._run(should_stop, progress, start)
+
+    def _run(self, should_stop: Callable[[int], bool] | None, progress: Callable[[int, int], None] | None,
+             start: str) -> IntegrationResult:
         s = self.sys.case.settings
         X, V = self.initial_state()
         if start == "undeflected":
@@ -244,21 +251,18 @@ class Passage:
         recs = self._recs()
         K.observe(0, X, A, self.P, int(self.ip[6]), *self.obs, recs, self.decimation)
         n = 0
-        # The kernel's two small matrix products per step lose to thread hand-offs: BLAS runs on
-        # the calling thread (one passage = one core; workers run passages side by side).
-        with threadpool_limits(limits=1, user_api="blas"):
-            while n < self.n_steps:
-                n1 = min(n + BLOCK_STEPS, self.n_steps)
-                status, last = K.run_steps(n, n1, self.dt, s.psi, s.phi, s.blowup_displacement, X, V, A, Ap, self.P,
-                                           self.sv, self.ip, self.fp, self.arr, self.geo, self.obs, recs, self.decimation)
-                if status == K.STATUS_BLOWUP:
-                    raise BlowUpError(f"the integration blew up at t = {last * self.dt:.4f} s (step {last}): "
-                                      f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
-                                      "or became non-finite")
-                n = n1
-                if progress is not None:
-                    progress(n, self.n_steps)
-                if should_stop is not None and n < self.n_steps and should_stop(n):
-                    return IntegrationResult(1, STATUS_MESSAGES[1], n)
+        while n < self.n_steps:
+            n1 = min(n + BLOCK_STEPS, self.n_steps)
+            status, last = K.run_steps(n, n1, self.dt, s.psi, s.phi, s.blowup_displacement, X, V, A, Ap, self.P,
+                                       self.sv, self.ip, self.fp, self.arr, self.geo, self.obs, recs, self.decimation)
+            if status == K.STATUS_BLOWUP:
+                raise BlowUpError(f"the integration blew up at t = {last * self.dt:.4f} s (step {last}): "
+                                  f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
+                                  "or became non-finite")
+            n = n1
+            if progress is not None:
+                progress(n, self.n_steps)
+            if should_stop is not None and n < self.n_steps and should_stop(n):
+                return IntegrationResult(1, STATUS_MESSAGES[1], n)
         self.final_state = (X, V)
         return IntegrationResult(0, STATUS_MESSAGES[0], self.n_steps)

@@ -64,7 +64,7 @@ def test_axle_shapes_by_recurrence_match_sines_at_every_step():
     kl = p.kl
     x0 = p.geo[1]
     for t in np.linspace(0.0, sysm.duration, 7):
-        K.set_shapes(t, sysm.speed, x0, True, True, kl, p.geo[2], p.geo[3], p.geo[4], p.shT, p.slT)
+        K.set_shapes(t, sysm.speed, x0, True, True, kl, p.geo[2], p.geo[3], p.geo[4], p.shT, p.slT, p.geo[5])
         arg = np.outer(kl, x0 + sysm.speed * t)
         assert np.abs(p.shT - np.sin(arg)).max() < 1e-11
         assert np.abs(p.slT - np.cos(arg)).max() < 1e-11
