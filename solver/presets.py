@@ -51,7 +51,7 @@ def paper_case(irregularity: bool = True) -> Case:
     The irregularity is a TB/T 3352-2014 (Chinese ballastless) sample, 1–120 m, seed 0. The
     paper names no spectrum; this one gives its deterministic Table 4 magnitudes (raw midspan
     acceleration 0.089–0.134 g over 300–400 km/h vs the paper's 0.083–0.169 g; seeds 0–2 give
-    0.13–0.17 g at 340 km/h), while the German low-interference spectrum (2.6 mm RMS) doubles
+    0.133–0.151 g at 340 km/h), while the German low-interference spectrum (2.6 mm RMS) doubles
     the car-body response.
     ``irregularity=False`` gives the smooth track.
     """

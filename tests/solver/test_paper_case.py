@@ -53,7 +53,7 @@ def test_paper_case_with_irregularity_is_in_the_range_of_table_4():
     """Table 4/5 deterministic values at 340 km/h: 0.169 g deck (raw midspan) and 0.031 g car body.
 
     The paper's irregularity sample is not published: seeds 0–2 of the TB/T 3352 spectrum give
-    0.142–0.170 g, so the bounds are ±30 % for the deck and 0.5–1.5× for the car body.
+    0.133–0.151 g, so the bounds are ±30 % for the deck and 0.5–1.5× for the car body.
     """
     m = solver.simulate(solver.paper_case(), 340.0).maxima()
     g = 9.81
