@@ -66,9 +66,7 @@ def test_a_worker_lost_without_redelivery_is_reaped(cluster: Cluster, baseline: 
     the reaper queues the chunk again after the lease and the other worker completes the job identically."""
     key, job_id = _submit(cluster, "lost-heartbeat")
     chunk = cluster.running_chunk(job_id)
-    pid = int(chunk.worker.rsplit(":", 1)[1])
-    victim = next(p for p in cluster.workers if p.poll() is None and _owns(p.pid, pid))
-    cluster.kill_worker(victim)
+    _kill_whole_worker_running(cluster, chunk)
     try:
         job = cluster.service.wait(key, job_id, timeout_s=120)
         assert job["state"] == "succeeded", job
@@ -85,9 +83,7 @@ def test_reaper_fails_the_job_after_the_attempt_limit(cluster: Cluster) -> None:
     chunk = cluster.running_chunk(job_id)
     with cluster.service.app.state.db.transaction() as s:  # it was lost twice before (attempts 1 and 2)
         s.execute(update(Chunk).where(Chunk.id == chunk.id).values(attempts=3))
-    pid = int(chunk.worker.rsplit(":", 1)[1])
-    victim = next(p for p in cluster.workers if p.poll() is None and _owns(p.pid, pid))
-    cluster.kill_worker(victim)
+    _kill_whole_worker_running(cluster, chunk)
     try:
         job = cluster.service.wait(key, job_id, timeout_s=60)
         assert job["state"] == "failed", job
@@ -110,6 +106,12 @@ def test_redis_restart_while_a_job_runs(cluster: Cluster, private_redis: Private
     assert cluster.service.client.get("/readyz").json()["checks"]["broker"] == "ok"
     r = cluster.service.submit(key, {"builtin": "small", "analysis": {"kind": "deterministic", "speeds_kmh": [222.0]}})
     assert r.status_code == 202 and cluster.service.wait(key, r.json()["id"])["state"] == "succeeded"
+
+
+def _kill_whole_worker_running(cluster: Cluster, chunk: Chunk) -> None:
+    """SIGKILL the worker (main process and pool) whose process is running ``chunk``."""
+    pid = int(chunk.worker.rsplit(":", 1)[1])
+    cluster.kill_worker(next(p for p in cluster.workers if p.poll() is None and _owns(p.pid, pid)))
 
 
 def _owns(main_pid: int, pid: int) -> bool:
