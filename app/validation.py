@@ -25,10 +25,12 @@ from .schemas import ValidateIn, ValidateOut
 from .store import ANALYSIS
 
 # Rough wall time of one integration step on one core: STEP_S + DOF_S * (degrees of freedom),
-# fitted to single passages of the 'small' (23 µs) and 'paper' (55 µs) cases on the 2-core
-# development machine (benchmarks/passage.py); batched samples take about 60 % of it.
+# fitted to single passages of the 'small' (23 µs) and 'paper' (50–55 µs) cases on the 2-core
+# development machine (benchmarks/passage.py); a sample in a batch of several points at one
+# speed costs BATCHED_SHARE of that (paper case: 32.5 µs per sample-step).
 STEP_S = 1.0e-5
 DOF_S = 3.0e-8
+BATCHED_SHARE = 0.6
 # The frequency band whose wavelengths a passage excites in the deck check (EN 1990 A2 up to the deck filter).
 EXCITED_LOW_HZ = 0.5
 
@@ -64,14 +66,18 @@ def _case(s: Session, team_id: str, body: ValidateIn) -> tuple[Case | None, list
         return None, _prefixed(exc, "case")
 
 
-def _speeds(case: Case, analysis: Any) -> tuple[list[float], int, dict[float, int]]:
-    """Speeds, passages, and per speed the passages whose histories are stored (all but Monte Carlo ones)."""
+def _speeds(case: Case, analysis: Any) -> tuple[list[float], int, dict[float, int], dict[float, float]]:
+    """Speeds, passages, per speed the passages whose histories are stored (all but Monte Carlo ones),
+    and per speed the passages in single-passage units (a batched sample counts BATCHED_SHARE)."""
     chunks = studies.plan(case, analysis)
     stored: dict[float, int] = {}
+    cost: dict[float, float] = {}
     for c in chunks:
+        v, n = float(c.speed_kmh), max(1, len(c.points))
         if c.kind != "monte_carlo":
-            stored[float(c.speed_kmh)] = stored.get(float(c.speed_kmh), 0) + max(1, len(c.points))
-    return sorted({float(c.speed_kmh) for c in chunks}), sum(max(1, len(c.points)) for c in chunks), stored
+            stored[v] = stored.get(v, 0) + n
+        cost[v] = cost.get(v, 0.0) + n * (BATCHED_SHARE if n > 1 else 1.0)
+    return sorted({float(c.speed_kmh) for c in chunks}), sum(max(1, len(c.points)) for c in chunks), stored, cost
 
 
 def _history_bytes(case: Case, stored: dict[float, int], steps: dict[float, int]) -> int:
@@ -155,7 +161,7 @@ def validate(s: Session, team_id: str, body: ValidateIn, settings: Settings) -> 
     if case is None or errors:
         return ValidateOut(valid=False, errors=errors, warnings=[])
     try:
-        speeds, passages, stored = _speeds(case, analysis) if analysis is not None else ([], 0, {})
+        speeds, passages, stored, cost = _speeds(case, analysis) if analysis is not None else ([], 0, {}, {})
     except ValueError as exc:
         return ValidateOut(valid=False, errors=[_plan_error(exc, analysis)], warnings=[], case_hash=case.hash())
     errors += _band_errors(case)
@@ -172,7 +178,7 @@ def validate(s: Session, team_id: str, body: ValidateIn, settings: Settings) -> 
                                 "degrees_of_freedom": stab[0][1]}
     if speeds:
         steps = {v: _stability_steps(stab, checked, v) for v in speeds}
-        seconds = sum(steps.values()) / len(steps) * (STEP_S + DOF_S * stab[0][1]) * passages
+        seconds = sum(steps[v] * cost[v] for v in speeds) * (STEP_S + DOF_S * stab[0][1])
         if max(steps.values()) > settings.max_steps_per_passage:
             errors.append(_err("case.settings.dt", "max_steps_per_passage",
                                f"a passage at {min(speeds):g} km/h takes {max(steps.values())} steps, above the "

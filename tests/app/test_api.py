@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import xml.etree.ElementTree as ET
 
+import pytest
+
 import solver
 
 from .conftest import SMALL_SWEEP, Service
@@ -94,6 +96,23 @@ def test_validate_reports_errors_warnings_resonance_and_estimate(service: Servic
     fields = {(e["field"], e["rule"]) for e in bad["errors"]}
     assert ("case.bridges[0].length", "greater_than") in fields
     assert ("analysis.deterministic.speeds_kmh[0]", "greater_than") in fields
+
+
+def test_run_time_estimate_counts_batched_samples_at_their_measured_share(service: Service) -> None:
+    """8 points batched at one speed plus the mean-parameter passage cost 1 + 8 × BATCHED_SHARE single
+    passages (benchmarks/passage.py: 32.5 vs 50–55 µs per step). run_time_s is rounded to 0.1 s, so the
+    single-passage figure may be off by 0.05 s, 0.29 s once scaled; without the share it would be 0.96 s off."""
+    from app.validation import BATCHED_SHARE
+
+    c, h = service.client, service.headers()
+    one = c.post("/v1/cases:validate", json={"builtin": "small", "analysis": {"kind": "deterministic",
+                                                                              "speeds_kmh": [300.0]}}, headers=h).json()
+    batch = c.post("/v1/cases:validate", json={"builtin": "small", "analysis": {
+        "kind": "stochastic", "n_points": 8, "speeds_kmh": [300.0], "block_size": 8, "random_resonance": False}},
+        headers=h).json()
+    assert batch["estimate"]["passages"] == 9
+    expected = (1 + 8 * BATCHED_SHARE) * one["estimate"]["run_time_s"]
+    assert batch["estimate"]["run_time_s"] == pytest.approx(expected, abs=0.3)
 
 
 def test_bad_requests_are_4xx_problems(service: Service) -> None:
