@@ -42,6 +42,7 @@ class Geometry(NamedTuple):
     """What the axle mode shapes are built from each step (`set_shapes`), and where they go."""
 
     kl: np.ndarray  # rail wavenumbers kπ/L_r (empty without a track)
+    rail_x0: float  # x of the rail's left end [m] (a window's start; 0 for the full rail)
     axle_x0: np.ndarray  # axle positions at t = 0 [m]
     span_start: np.ndarray
     span_len: np.ndarray

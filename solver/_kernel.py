@@ -53,11 +53,12 @@ def _profile_at(prof_z, col, i, w, prof_dx):
 
 
 @jit
-def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_len, span_off, shT, slT, c2):
+def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, rail_x0, span_start, span_len, span_off, shT, slT, c2):
     """Running-surface shapes at the axles, (n_surf, n_ax); c2 (n_ax,) is scratch for 2 cos θ.
 
     Rail (``has_track``): shT = sin(k π x / L_r) and, when ``need_slope``, slT = cos(k π x / L_r)
-    (the slope is kl·slT), both by the three-term recurrence sin((k+1)θ) = 2cos θ sin kθ − sin((k−1)θ)
+    with x measured from the rail's left end ``rail_x0`` (the slope is kl·slT), both by the
+    three-term recurrence sin((k+1)θ) = 2cos θ sin kθ − sin((k−1)θ)
     from θ = π x / L_r: 2 operations per entry instead of a sine, and no drift from step to step
     (error ≲ k ε / sin θ, below 1e-12 while the axles keep the layout's margin from the rail ends).
     Spans: shT = sin, slT = the slope d/dx sin, zero off the span.
@@ -65,7 +66,7 @@ def set_shapes(t, speed, axle_x0, has_track, need_slope, kl, span_start, span_le
     n_surf, n_ax = shT.shape
     if has_track:
         for a in range(n_ax):
-            th = kl[0] * (axle_x0[a] + speed * t)
+            th = kl[0] * (axle_x0[a] + speed * t - rail_x0)
             c2[a] = 2.0 * np.cos(th)
             shT[0, a] = np.sin(th)
             if n_surf > 1:
@@ -255,8 +256,8 @@ def rhs(t, X, V, A, P, sv, ip, fp, arr, geo):
     n_x_prof, n_prof = prof_z.shape
     for j in range(speeds.size):
         speed, sh, sl = speeds[j], shT[j], slT[j]
-        set_shapes(t, speed, axle_x0, has_track, massless, kl, geo.span_start, geo.span_len, geo.span_off, sh, sl,
-                   geo.c2)
+        set_shapes(t, speed, axle_x0, has_track, massless, kl, geo.rail_x0, geo.span_start, geo.span_len, geo.span_off,
+                   sh, sl, geo.c2)
         # the profile under each axle: the group's axles stand at the same places for all its samples,
         # so one cell per axle; prof_z is (n_x, n_prof), a sample's values at one cell lie together
         for a in range(n_ax):

@@ -238,6 +238,10 @@ class Settings(_Model):
     approach_length: NonNegativeFloat = Field(30.0, description="track before the first span [m] (TTB-2D default, docs/references.md \"Slab track\")")
     exit_length: NonNegativeFloat = Field(30.0, description="track after the last span [m] (TTB-2D default, docs/references.md \"Slab track\")")
     rail_end_margin: NonNegativeFloat = Field(20.0, description="rail beyond the outermost axle at start/end [m]")
+    rail_window: bool = Field(True, description="integrate the rail and subgrade slabs only in a window around the "
+                                                "train (the margin beyond its axles, every span it has reached), "
+                                                "moved in phases along the passage (solver.rail_window); false: the "
+                                                "whole rail throughout")
     output_decimation: Int = Field(10, ge=1, description="record every n-th time step of the histories (count)")
     deck_filter_hz: PositiveFloat = Field(30.0, description="EN 1990 A2 deck acceleration band [Hz] (A2.4.4.2.1)")
     ballastless: bool = Field(True, description="deck limit 5.0 (ballastless) or 3.5 m/s^2 (ballasted)")

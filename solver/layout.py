@@ -4,6 +4,10 @@ Coordinate x [m] runs along the track from the left rail end (x = 0) in the dire
 travel. The train starts with its last axle ``rail_end_margin`` from the rail end and its
 first axle ``approach_length`` before the first span; the passage ends when the last axle
 is ``exit_length`` past the last span (TTB-2D defaults; docs/references.md "Slab track").
+
+A *window* (`window_layout`) is the same line with a shorter rail: fasteners first … first + n − 1
+of the full rail, pinned one spacing beyond its end fasteners, and only the slabs under them
+(`solver.rail_window` moves it with the train). Positions stay those of the full line.
 """
 
 from __future__ import annotations
@@ -28,6 +32,20 @@ class Layout:
     axle_offset: np.ndarray  # (n_axles,) distance behind the first axle
     first_axle_start: float  # x of the first axle at t = 0
     travel: float  # distance travelled during the passage
+    rail_start: float = 0.0  # x of the rail's left (pinned) end
+    first_fastener: int = 0  # index of fastener_x[0] among the full rail's fasteners
+    slab_ids: np.ndarray | None = None  # (n_slabs,) index of each slab in the full layout (None: the full layout)
+    support_x: np.ndarray | None = None  # fasteners whose tributary lengths carry the layer (supports_per_slab = 0)
+    support_slab: np.ndarray | None = None  # their slab (index into this layout's slabs)
+
+    @property
+    def layer_support_x(self) -> np.ndarray:
+        """Where the layer acts when it acts under the fasteners: every fastener of the kept slabs, rail or not."""
+        return self.fastener_x if self.support_x is None else self.support_x
+
+    @property
+    def layer_support_slab(self) -> np.ndarray:
+        return self.fastener_slab if self.support_slab is None else self.support_slab
 
     @property
     def train_span(self) -> float:
@@ -98,3 +116,29 @@ def build_layout(case: Case) -> Layout:
     idx = np.where((past_end > 0) & (to_next < past_end), nxt, idx)
     return Layout(rail_length, fastener_x, span_start, span_len, slab_start_arr,
                   np.asarray(slab_span, dtype=int), idx, offsets, first_axle_start, travel)
+
+
+def window_layout(full: Layout, first: int, n: int) -> Layout:
+    """The line with the rail cut to fasteners ``first`` … ``first + n − 1`` of ``full``.
+
+    The rail is pinned one fastener spacing beyond the end fasteners, as the full rail is; the
+    slabs are those carrying a kept fastener, and their layer supports stay those of the full
+    line (a slab half under the window keeps all its supports).
+    """
+    n_f = full.fastener_x.size
+    if not (0 <= first and n >= 1 and first + n <= n_f):
+        raise ValueError(f"a window of fasteners {first} … {first + n - 1} is outside the rail's {n_f}")
+    if first == 0 and n == n_f:
+        return full
+    lf = full.rail_length / (n_f + 1)
+    cut = slice(first, first + n)
+    ids = np.unique(full.fastener_slab[cut])
+    local = np.full(full.slab_start.size, -1)
+    local[ids] = np.arange(ids.size)
+    on_kept = local[full.fastener_slab] >= 0
+    return Layout(rail_length=(n + 1) * lf, fastener_x=full.fastener_x[cut], span_start=full.span_start,
+                  span_length=full.span_length, slab_start=full.slab_start[ids], slab_span=full.slab_span[ids],
+                  fastener_slab=local[full.fastener_slab[cut]], axle_offset=full.axle_offset,
+                  first_axle_start=full.first_axle_start, travel=full.travel, rail_start=first * lf,
+                  first_fastener=first, slab_ids=ids, support_x=full.fastener_x[on_kept],
+                  support_slab=local[full.fastener_slab[on_kept]])

@@ -25,6 +25,7 @@ from .errors import BlowUpError
 from .integrate import (AUTO_RECORD_SAMPLES, STATUS_MESSAGES, IntegrationResult, TimeStepChoice, check_time_step,
                         choose_time_step, stable_limit)
 from .irregularity import Profile, profile_from_points, sample_profile
+from .rail_window import Wheels, plan_phases, transfer
 from .random_profile import profile_stack
 from .system import CoupledSystem
 
@@ -80,8 +81,108 @@ class Records:
     max_wheel_force: np.ndarray
 
 
+@dataclass
+class KernelInputs:
+    """The compiled kernel's inputs for one system (the whole line, or one window of it)."""
+
+    system: CoupledSystem
+    ip: K.Ints
+    fp: K.Floats
+    arr: tuple
+    obs: tuple
+    geo: K.Geometry
+    work: tuple
+    surface: slice
+
+    @property
+    def shT(self) -> np.ndarray:
+        return self.geo.shT
+
+    @property
+    def slT(self) -> np.ndarray:
+        return self.geo.slT
+
+
+def kernel_inputs(sysm: CoupledSystem, speeds: np.ndarray, members: np.ndarray, group_start: np.ndarray,
+                  prof: tuple[float, float, np.ndarray]) -> KernelInputs:
+    """Arrays of ``sysm`` for the kernel: speed groups (``speeds``, ``members``, ``group_start``) and the profile grid given."""
+    S = sysm.S
+    n_g = speeds.size
+    surface = sysm.rail_dofs if sysm.has_track else sysm.span_dofs
+    n_surf = surface.stop - surface.start
+    n_ax = sysm.n_axles
+    lay = sysm.layout
+    kl = np.pi * np.arange(1, sysm.n_r + 1) / lay.rail_length if sysm.has_track else np.zeros(0)
+    shT = np.zeros((n_g, n_surf, n_ax))  # running-surface mode shapes at the axles, per speed group
+    slT = np.zeros((n_g, n_surf, n_ax))  # their slopes (rail: cos, the slope divided by kπ/L_r)
+    axle_x0 = lay.axle_x(0.0).astype(np.float64)
+    law = sysm.contact
+    massless = sysm.sprung is not None and sysm.sprung.massless
+    ip = K.Ints(surf0=surface.start, n_surf=n_surf, n_r=sysm.n_r, n_f=sysm.n_f,
+                slab0=sysm.slab_dofs.start, slab1=sysm.slab_dofs.stop, span0=sysm.span_dofs.start,
+                span1=sysm.span_dofs.stop, has_track=bool(sysm.has_track), linear=law.model != "hertz",
+                allow_sep=bool(law.allow_separation), massless=bool(massless), n_ax=n_ax)
+    fp = K.Floats(k_lin=float(law.stiffness), surf_scale=float(sysm.surface_force_scale()), prof_x0=prof[0],
+                  prof_dx=prof[1])
+    z = lambda *shape: np.zeros(shape)  # noqa: E731
+    i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+    f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
+    by_sample = lambda a: f64(np.asarray(a).T)  # noqa: E731  system arrays are (n, S)
+    e = np.zeros(0, np.int64)
+    if sysm.has_track:
+        track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp),
+                 f64(sysm.fastener_shape), i64(lay.fastener_slab), i64(sysm.fastener_start), i64(lay.slab_span),
+                 i64(sysm.slab_span_offset), i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss),
+                 f64(sysm.layer_sb.transpose(0, 2, 1)), f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c),
+                 by_sample(sysm.slab_om2), f64(sysm.slab_scale))
+    else:
+        track = (z(S, 0), z(S), z(S), z(S), z(0, 1), e, np.zeros(1, np.int64), e, e, e, i64(sysm.span_offsets),
+                 z(0, 1, 1), z(0, 1, 1), z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
+    ten = sysm.ten
+    if ten is not None:
+        ten_dof0 = i64(sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids)))
+        ten_par = f64(np.stack([ten.mc, ten.jc, ten.mt, ten.jt, ten.mw, ten.k1, ten.c1, ten.k2, ten.c2, ten.lc,
+                                ten.lt, ten.static_axle_load]).transpose(2, 1, 0))
+        ten_axles, half_len = i64(ten.axle_ids), by_sample(ten.half_length)
+    else:
+        ten_dof0, ten_axles, ten_par, half_len = e, np.zeros((0, 4), np.int64), z(S, 0, 12), z(S, 0)
+    sm = sysm.sprung
+    if sm is not None:
+        sm_dof0 = i64(sysm.sprung_dofs.start + sm.dofs_per_vehicle * np.arange(len(sm.vehicle_ids)))
+        sm_par = f64(np.stack([sm.ms, sm.mu, sm.k, sm.c, sm.static_axle_load]).transpose(2, 1, 0))
+        sm_axles = i64(sm.axle_ids)
+    else:
+        sm_dof0, sm_par, sm_axles = e, z(S, 0, 5), e
+    mov = sysm.moving
+    mov_axles = i64(mov.axle_ids) if mov is not None else e
+    mov_load = by_sample(mov.axle_load) if mov is not None else z(S, 0)
+    n_slab_dofs = sysm.slab_dofs.stop - sysm.slab_dofs.start
+    n_fft = sysm.n_f + 1 if sysm.has_track else 2  # DST-I of the N_f fasteners by a real FFT of N_f + 1
+    # the slab-mode count as a tuple length: the compiler unrolls the short slab loops
+    # (the no-track case takes the default's 6 and so shares its compiled kernel)
+    slots = (0,) * (sysm.n_s if sysm.has_track else 6)
+    # scratch: wheel forces on the rail modes, fastener forces,
+    # slab side on the rail modes (zero past n_r), FFT in/out, sin(jπ/n), profile at the axles,
+    # pad/layer combinations of the slab and span modes
+    work = (z(S, sysm.n_r), z(S, sysm.n_f), z(S, sysm.n_f), z(2 * S, n_fft),
+            np.zeros((2 * S, n_fft // 2 + 1), np.complex128), np.sin(np.pi * np.arange(n_fft) / n_fft), z(S, n_ax),
+            z(S, n_ax), z(n_slab_dofs), z(int(sysm.span_offsets[-1])), slots)
+    arr = (shT, slT, speeds, members, group_start, kl, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]),
+           prof[2], mov_axles, mov_load, *track, by_sample(sysm.span_om2), by_sample(sysm.span_2zw),
+           by_sample(sysm.span_scale), ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)
+    geo = K.Geometry(kl=kl, rail_x0=float(lay.rail_start), axle_x0=axle_x0, span_start=f64(lay.span_start),
+                     span_len=f64(lay.span_length), span_off=i64(sysm.span_offsets), c2=z(n_ax), shT=shT, slT=slT,
+                     speeds=speeds)
+    return KernelInputs(sysm, ip, fp, arr, (f64(sysm.midspan), ten_dof0, half_len), geo, work, surface)
+
+
 class Passage:
-    """Arrays of one batch (one speed per sample) for the compiled kernel, and the run itself."""
+    """Arrays of one batch (one speed per sample) for the compiled kernel, and the run itself.
+
+    With a track and settings.rail_window the passage runs in phases, each on a window of the
+    rail around the train (`solver.rail_window`); ``k`` holds the kernel inputs of the current
+    phase's system, ``sys`` stays the whole line's.
+    """
 
     def __init__(self, system: CoupledSystem, profile: Profile | Sequence[Profile] | None, n_steps: int | None = None,
                  duration_s: float | None = None):
@@ -96,89 +197,28 @@ class Passage:
         self.speeds, self.group = np.unique(sysm.speeds, return_inverse=True)
         self.group = self.group.astype(np.int64).ravel()
         n_g = self.speeds.size
-        members = np.argsort(self.group, kind="stable").astype(np.int64)  # the samples of group g, in order
-        group_start = np.searchsorted(self.group[members], np.arange(n_g + 1)).astype(np.int64)
+        self.members = np.argsort(self.group, kind="stable").astype(np.int64)  # the samples of group g, in order
+        self.group_start = np.searchsorted(self.group[self.members], np.arange(n_g + 1)).astype(np.int64)
         self.decimation = s.output_decimation
         S = sysm.S
         self.profiles = _profiles(profile, S)
         self.profile = self.profiles[0] if self.profiles is not None else None
-        self.surface = sysm.rail_dofs if sysm.has_track else sysm.span_dofs
-        n_surf = self.surface.stop - self.surface.start
-        n_ax = sysm.n_axles
-        lay = sysm.layout
-        self.kl = np.pi * np.arange(1, sysm.n_r + 1) / lay.rail_length if sysm.has_track else np.zeros(0)
-        self.shT = np.zeros((n_g, n_surf, n_ax))  # running-surface mode shapes at the axles, per speed group
-        self.slT = np.zeros((n_g, n_surf, n_ax))  # their slopes (rail: cos, the slope divided by kπ/L_r)
-        self.P = np.zeros((S, n_ax))
-        sv = np.zeros((S, n_ax))
-        axle_x0 = lay.axle_x(0.0).astype(np.float64)
+        self.P = np.zeros((S, sysm.n_axles))
+        self.sv = np.zeros((S, sysm.n_axles))
         # the kernel reads prof_z as (n_x, n_rows): one column shared by the batch, or one per sample
         # (transposed, so that the samples' values at one grid cell lie together)
         if self.profiles is not None:
             x0, dx, zs = profile_stack(self.profiles)
-            prof = (x0, dx, np.ascontiguousarray(zs.T))
+            self._prof = (x0, dx, np.ascontiguousarray(zs.T))
         else:
-            prof = (0.0, 1.0, np.zeros((0, 1)))
-        law = sysm.contact
-        massless = sysm.sprung is not None and sysm.sprung.massless
-        self.ip = K.Ints(surf0=self.surface.start, n_surf=n_surf, n_r=sysm.n_r, n_f=sysm.n_f,
-                         slab0=sysm.slab_dofs.start, slab1=sysm.slab_dofs.stop, span0=sysm.span_dofs.start,
-                         span1=sysm.span_dofs.stop, has_track=bool(sysm.has_track), linear=law.model != "hertz",
-                         allow_sep=bool(law.allow_separation), massless=bool(massless), n_ax=n_ax)
-        self.fp = K.Floats(k_lin=float(law.stiffness), surf_scale=float(sysm.surface_force_scale()), prof_x0=prof[0],
-                           prof_dx=prof[1])
-        z = lambda *shape: np.zeros(shape)  # noqa: E731
-        i64 = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
-        f64 = lambda a: np.ascontiguousarray(a, dtype=np.float64)  # noqa: E731
-        by_sample = lambda a: f64(np.asarray(a).T)  # noqa: E731  system arrays are (n, S)
-        e = np.zeros(0, np.int64)
-        if sysm.has_track:
-            track = (by_sample(sysm.rail_om2), f64(sysm.rail_scale), f64(sysm.kp), f64(sysm.cp),
-                     f64(sysm.fastener_shape), i64(lay.fastener_slab), i64(sysm.fastener_start), i64(lay.slab_span),
-                     i64(sysm.slab_span_offset), i64(sysm.slab_span_modes), i64(sysm.span_offsets), f64(sysm.layer_ss),
-                     f64(sysm.layer_sb.transpose(0, 2, 1)), f64(sysm.layer_bb), f64(sysm.layer_k), f64(sysm.layer_c),
-                     by_sample(sysm.slab_om2), f64(sysm.slab_scale))
+            self._prof = (0.0, 1.0, np.zeros((0, 1)))
+        if duration_s is not None:
+            planned = np.full(S, duration_s)
         else:
-            track = (z(S, 0), z(S), z(S), z(S), z(0, 1), e, np.zeros(1, np.int64), e, e, e, i64(sysm.span_offsets),
-                     z(0, 1, 1), z(0, 1, 1), z(0, 1, 1), z(S), z(S), z(S, 0), z(S))
-        ten = sysm.ten
-        if ten is not None:
-            ten_dof0 = i64(sysm.ten_dofs.start + 10 * np.arange(len(ten.vehicle_ids)))
-            ten_par = f64(np.stack([ten.mc, ten.jc, ten.mt, ten.jt, ten.mw, ten.k1, ten.c1, ten.k2, ten.c2, ten.lc,
-                                    ten.lt, ten.static_axle_load]).transpose(2, 1, 0))
-            ten_axles, half_len = i64(ten.axle_ids), by_sample(ten.half_length)
-        else:
-            ten_dof0, ten_axles, ten_par, half_len = e, np.zeros((0, 4), np.int64), z(S, 0, 12), z(S, 0)
-        sm = sysm.sprung
-        if sm is not None:
-            sm_dof0 = i64(sysm.sprung_dofs.start + sm.dofs_per_vehicle * np.arange(len(sm.vehicle_ids)))
-            sm_par = f64(np.stack([sm.ms, sm.mu, sm.k, sm.c, sm.static_axle_load]).transpose(2, 1, 0))
-            sm_axles = i64(sm.axle_ids)
-        else:
-            sm_dof0, sm_par, sm_axles = e, z(S, 0, 5), e
-        mov = sysm.moving
-        mov_axles = i64(mov.axle_ids) if mov is not None else e
-        mov_load = by_sample(mov.axle_load) if mov is not None else z(S, 0)
-        n_slab_dofs = sysm.slab_dofs.stop - sysm.slab_dofs.start
-        n_fft = sysm.n_f + 1 if sysm.has_track else 2  # DST-I of the N_f fasteners by a real FFT of N_f + 1
-        # the slab-mode count as a tuple length: the compiler unrolls the short slab loops
-        # (the no-track case takes the default's 6 and so shares its compiled kernel)
-        slots = (0,) * (sysm.n_s if sysm.has_track else 6)
-        # scratch: wheel forces on the rail modes, fastener forces,
-        # slab side on the rail modes (zero past n_r), FFT in/out, sin(jπ/n), profile at the axles,
-        # pad/layer combinations of the slab and span modes
-        work = (z(S, sysm.n_r), z(S, sysm.n_f), z(S, sysm.n_f), z(2 * S, n_fft),
-                np.zeros((2 * S, n_fft // 2 + 1), np.complex128), np.sin(np.pi * np.arange(n_fft) / n_fft), z(S, n_ax), z(S, n_ax),
-                z(n_slab_dofs), z(int(sysm.span_offsets[-1])), slots)
-        self.members, self.group_start, self.work = members, group_start, work
-        self.arr = (self.shT, self.slT, self.speeds, members, group_start, self.kl, axle_x0, i64(sysm.wheel_dof), f64(law.g[:, 0]),
-                    prof[2], mov_axles, mov_load, *track, by_sample(sysm.span_om2), by_sample(sysm.span_2zw), by_sample(sysm.span_scale),
-                    ten_dof0, ten_axles, ten_par, sm_dof0, sm_axles, sm_par, *work)
-        self.sv = sv
-        self.obs = (f64(sysm.midspan), ten_dof0, half_len)
-        self.geo = K.Geometry(kl=self.kl, axle_x0=axle_x0, span_start=f64(lay.span_start), span_len=f64(lay.span_length),
-                              span_off=i64(sysm.span_offsets), c2=z(n_ax), shT=self.shT, slT=self.slT,
-                              speeds=self.speeds)
+            planned = sysm.durations if np.all(sysm.speeds > 0) else np.zeros(S)
+        self.phases = plan_phases(sysm, planned)
+        self.k = self._first = self._inputs_of(sysm.window(self.phases[0].first, self.phases[0].n) if self.phases
+                                               else sysm)
         # the time step: settings.dt as given, or "auto" from the limit at the static start
         # BLAS on this thread, as in `run`: the static solve's LU and products of a few hundred
         # rows lose to thread hand-offs (paper case, 4 samples: 1.1-1.4 s with 2 OpenBLAS threads, 0.23 s with one)
@@ -199,7 +239,22 @@ class Passage:
         else:
             self.n_steps_each = np.array([int(math.ceil(d / self.dt)) for d in sysm.durations], dtype=np.int64)
         self.n_steps = int(self.n_steps_each.max())
+        # phase p takes over after step floor(t_p / dt): its window covers the axles from that step on
+        self.phase_steps = [int(math.floor(ph.t_start / self.dt)) for ph in self.phases[1:]]
         self._alloc_records()
+
+    def _inputs_of(self, system: CoupledSystem) -> KernelInputs:
+        return kernel_inputs(system, self.speeds, self.members, self.group_start, self._prof)
+
+    # the current phase's kernel inputs, by name
+    phase_system = property(lambda self: self.k.system)
+    ip = property(lambda self: self.k.ip)
+    fp = property(lambda self: self.k.fp)
+    arr = property(lambda self: self.k.arr)
+    obs = property(lambda self: self.k.obs)
+    geo = property(lambda self: self.k.geo)
+    shT = property(lambda self: self.k.shT)
+    slT = property(lambda self: self.k.slT)
 
     def profile_of(self, q: int) -> Profile | None:
         """The irregularity profile sample q runs over."""
@@ -211,7 +266,7 @@ class Passage:
     def _set_shapes(self, t: float) -> None:
         g = self.geo
         for j, speed in enumerate(self.speeds):
-            K.set_shapes(t, speed, g.axle_x0, self.ip.has_track, True, g.kl, g.span_start, g.span_len, g.span_off,
+            K.set_shapes(t, speed, g.axle_x0, self.ip.has_track, True, g.kl, g.rail_x0, g.span_start, g.span_len, g.span_off,
                          g.shT[j], g.slT[j], g.c2)
 
     def accelerations(self, t: float, X: np.ndarray, V: np.ndarray) -> np.ndarray:
@@ -241,8 +296,8 @@ class Passage:
 
     # -------------------------------------------------------------- start
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """Static equilibrium at t = 0: track under P0/2 per wheel, suspensions undeflected; (S, n) each."""
-        sysm = self.sys
+        """Static equilibrium at t = 0 (first phase's system): track under P0/2 per wheel, suspensions undeflected; (S, n) each."""
+        sysm = self.k.system
         self._set_shapes(0.0)
         sh = self.shT[0].T  # (n_axles, n_surface_modes): at t = 0 every group's axles stand at the same places
         X = np.zeros((sysm.blocks.n, sysm.S))
@@ -255,7 +310,7 @@ class Passage:
         else:  # sample q stands on its own profile
             z0 = np.stack([p.at(x_ax) for p in self.profiles], axis=1)
         # sample by sample: a matrix product over the batch would round otherwise than a single passage
-        surface = np.stack([sh @ np.ascontiguousarray(X[self.surface, q]) for q in range(sysm.S)], axis=1) + z0
+        surface = np.stack([sh @ np.ascontiguousarray(X[self.k.surface, q]) for q in range(sysm.S)], axis=1) + z0
         half = sysm.static_axle_load / 2
         comp = sysm.contact.static_compression(half) if sysm.contact.model != "rigid" else 0 * half
         if sysm.ten is not None:
@@ -314,7 +369,7 @@ class Passage:
         group = group.astype(np.int64).ravel()
         members = np.argsort(group, kind="stable").astype(np.int64)
         group_start = np.searchsorted(group[members], np.arange(speeds.size + 1)).astype(np.int64)
-        fft_in, fft_out = self.work[3], self.work[4]
+        fft_in, fft_out = self.k.work[3], self.k.work[4]
         cut = {id(self.shT): self.shT[:speeds.size], id(self.slT): self.slT[:speeds.size], id(self.speeds): speeds,
                id(self.members): members, id(self.group_start): group_start, id(fft_in): fft_in[:2 * n_active],
                id(fft_out): fft_out[:2 * n_active]}
@@ -337,6 +392,7 @@ class Passage:
     def _run(self, should_stop: Callable[[int], bool] | None, progress: Callable[[int, int], None] | None,
              start: str) -> IntegrationResult:
         s = self.sys.case.settings
+        self.k = self._first
         X, V = (a.copy() for a in self._static_start)
         if start == "undeflected":
             X[...] = 0.0
@@ -349,13 +405,16 @@ class Passage:
         K.observe(0, self.n_steps_each, X, A, self.P, self.ip.span0, *self.obs, recs, self.decimation)
         n, n_active = 0, self.sys.S
         state, arr = (X, V, A, Ap, self.P, self.sv), self.arr
+        switches = list(zip(self.phase_steps, self.phases[1:]))
         while n < self.n_steps:
             running = np.flatnonzero(self.n_steps_each > n)
             # a block ends where the next sample finishes, so that it leaves the batch at once
             n1 = min(n + BLOCK_STEPS, int(self.n_steps_each[running].min()))
+            if switches:
+                n1 = min(n1, max(n + 1, switches[0][0]))
             if running[-1] + 1 < n_active:  # the samples past the last running one have finished: drop them
                 n_active = int(running[-1]) + 1
-                state = tuple(a[:n_active] for a in (X, V, A, Ap, self.P, self.sv))
+                state = (X[:n_active], V[:n_active], A[:n_active], Ap[:n_active], self.P[:n_active], self.sv[:n_active])
                 arr = self._active_inputs(n_active)
             status, last = K.run_steps(n, n1, self.n_steps_each[:n_active], self.dt, s.psi, s.phi, s.blowup_displacement,
                                        *state, self.ip, self.fp, arr, self.geo, self.obs, recs, self.decimation)
@@ -364,6 +423,15 @@ class Passage:
                                   f"a displacement exceeded settings.blowup_displacement = {s.blowup_displacement} m "
                                   "or became non-finite")
             n = n1
+            while switches and switches[0][0] <= n < self.n_steps:  # the next phase: its window, the state moved onto it
+                phase = switches.pop(0)[1]
+                nxt = self._inputs_of(self.sys.window(phase.first, phase.n))
+                speeds = self.sys.speeds
+                wheels = Wheels(self.P.copy(), self.sys.layout.axle_x(speeds * (n * self.dt)), speeds, self.dt)
+                X, V, A, Ap = transfer(self.k.system, nxt.system, wheels, X, V, A, Ap)
+                self.k = nxt
+                state = (X[:n_active], V[:n_active], A[:n_active], Ap[:n_active], self.P[:n_active], self.sv[:n_active])
+                arr = self._active_inputs(n_active)
             if progress is not None:
                 progress(n, self.n_steps)
             if should_stop is not None and n < self.n_steps and should_stop(n):

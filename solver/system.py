@@ -22,7 +22,7 @@ from scipy.linalg import lu_factor, lu_solve
 
 from .case import Case
 from .contact import ContactLaw, contact_law
-from .layout import Layout, build_layout
+from .layout import Layout, build_layout, window_layout
 from .modes import free_free_beta_l, free_free_shapes, pinned_circular_frequencies, pinned_shapes
 from .vehicles import MovingForceGroup, SprungMassGroup, TenDofGroup
 
@@ -59,14 +59,17 @@ class Blocks:
 class CoupledSystem:
     """Operators and parameters of one batch: one speed, or one speed per sample ([m/s])."""
 
-    def __init__(self, cases: list[Case], speed: float | Sequence[float] | np.ndarray):
+    def __init__(self, cases: list[Case], speed: float | Sequence[float] | np.ndarray, *, layout: Layout | None = None,
+                 rail_modes: int | None = None):
+        """``layout``/``rail_modes``: a window of the line (`window`); by default the whole line."""
         if not cases:
             raise ValueError("at least one case is needed")
-        sig = geometry_signature(cases[0])
-        for i, c in enumerate(cases[1:], 1):
-            if geometry_signature(c) != sig:
-                raise ValueError(f"sample {i} differs from sample 0 in geometry, mode counts or settings; "
-                                 "only material parameters may vary within a batch")
+        if layout is None:
+            sig = geometry_signature(cases[0])
+            for i, c in enumerate(cases[1:], 1):
+                if geometry_signature(c) != sig:
+                    raise ValueError(f"sample {i} differs from sample 0 in geometry, mode counts or settings; "
+                                     "only material parameters may vary within a batch")
         self.cases = cases
         self.case = cases[0]
         self.S = len(cases)
@@ -74,9 +77,9 @@ class CoupledSystem:
         if speeds.ndim > 1 or (speeds.ndim == 1 and speeds.size != self.S):
             raise ValueError(f"one speed, or one per sample ({self.S}), is needed; got shape {speeds.shape}")
         self.speeds = np.broadcast_to(speeds, (self.S,)).copy()
-        self.layout: Layout = build_layout(self.case)
+        self.layout: Layout = build_layout(self.case) if layout is None else layout
         self.has_track = self.case.track is not None
-        self._build_structure()
+        self._build_structure(rail_modes)
         self._build_vehicles()
         self.contact: ContactLaw = contact_law(self.case.contact, self.wheel_radius)
         self.blocks = Blocks(self.rail_dofs, self.slab_dofs, self.span_dofs,
@@ -84,7 +87,19 @@ class CoupledSystem:
                              self.span_dofs.stop + self.n_vehicle_dofs)
 
     # ------------------------------------------------------------------ assembly
-    def _build_structure(self) -> None:
+    def window(self, first: int, n: int) -> CoupledSystem:
+        """The same batch on a rail cut to fasteners ``first`` … ``first + n − 1`` (`layout.window_layout`).
+
+        The window keeps the full rail's shortest wavelength: its modes are the full rail's
+        count scaled by the length ratio, so the highest rail frequency does not rise.
+        """
+        lay = window_layout(self.layout, first, n)
+        if lay is self.layout:
+            return self
+        n_r = int(self.n_r * lay.rail_length / self.layout.rail_length + 1e-9)
+        return CoupledSystem(self.cases, self.speeds, layout=lay, rail_modes=max(1, min(n_r, n)))
+
+    def _build_structure(self, rail_modes: int | None) -> None:
         cases, lay = self.cases, self.layout
         nb = [b.modes for b in self.case.bridges]
         self.span_offsets = np.concatenate([[0], np.cumsum(nb)])
@@ -94,7 +109,7 @@ class CoupledSystem:
             # Default: 3/4 of the modes the fastener grid resolves. The half-the-fasteners rule of open Zhai-model codes moves the
             # paper-case peak wheel force by 2 % against the full N_f basis; 3/4 is within 0.1 %
             # (benchmarks/convergence.py).
-            self.n_r = tr.rail_modes or (3 * self.n_f) // 4
+            self.n_r = rail_modes or tr.rail_modes or (3 * self.n_f) // 4
             if self.n_r > self.n_f:
                 raise ValueError(f"track.rail_modes = {self.n_r} exceeds the {self.n_f} fasteners of the rail")
             self.n_s = tr.slab_modes
@@ -146,8 +161,8 @@ class CoupledSystem:
         self.fastener_start = np.searchsorted(lay.fastener_slab, np.arange(n_sl + 1))
         # layer support points: under each fastener (default) or evenly spaced, with tributary lengths
         if tr.supports_per_slab == 0:
-            sup_slab = lay.fastener_slab
-            sup_local = np.clip(local_f, 0, ls)
+            sup_slab = lay.layer_support_slab
+            sup_local = np.clip(lay.layer_support_x - lay.slab_start[sup_slab], 0, ls)
             counts = np.bincount(sup_slab, minlength=n_sl)
             if np.any(counts == 0):
                 raise ValueError("a slab carries no fastener; set track.supports_per_slab > 0")
@@ -293,7 +308,7 @@ class CoupledSystem:
     @cached_property
     def _coupling_blocks(self) -> dict[str, np.ndarray]:
         """Parameter-free coupling products of the static stiffness (the layer per unit stiffness)."""
-        phi_r = pinned_shapes(self.layout.fastener_x, self.layout.rail_length, self.n_r)
+        phi_r = pinned_shapes(self.layout.fastener_x - self.layout.rail_start, self.layout.rail_length, self.n_r)
         sf = self.slab_at_fastener.toarray()
         n_s, n_sl, n_b = self.n_s, self.layout.slab_start.size, int(self.span_offsets[-1])
         ss = np.zeros((n_sl * n_s, n_sl * n_s))

@@ -1,5 +1,8 @@
 """A batch of S samples is S single passages: the sample axis couples nothing.
 
+(Batches of several speeds compare on the whole rail, settings.rail_window = false: on rail
+windows such a batch's windows hold every sample's axles, and agree within the windows' bound.)
+
 Every vehicle × contact × track variant of `test_contracts` runs as a batch of three samples
 with different material values, and each sample's histories and maxima must equal its own
 single passage to 1e-12 of the channel's peak. The kernel runs every sum in one order whatever the
@@ -61,11 +64,18 @@ def test_a_batch_equals_its_single_passages(name):
         assert_same_passage(b, s)
 
 
+def _whole_rail(cases: list[Case]) -> list[Case]:
+    """The cases on the whole rail: a batch of several speeds runs on rail windows that hold every
+    sample's axles (solver.rail_window), wider than a single passage's, so only the whole rail
+    makes the kernel's batch-independence exact."""
+    return [c.with_values({"settings.rail_window": False}) for c in cases]
+
+
 @pytest.mark.parametrize("name", sorted(VARIANTS))
 def test_a_batch_at_one_speed_per_sample_equals_its_single_passages(name):
     """Three samples at three speeds (and two sharing one, so a speed group holds two samples):
     each sample's passage has its own length and must equal its single passage (1e-12, as above)."""
-    cases = _samples(VARIANTS[name]) + [VARIANTS[name].with_values({"settings.dt": 1e-4})]
+    cases = _whole_rail(_samples(VARIANTS[name]) + [VARIANTS[name].with_values({"settings.dt": 1e-4})])
     speeds = [100.0, 60.0, 80.0, 60.0]
     batch = solver.simulate_batch(cases, speeds)
     singles = [solver.simulate(c, v) for c, v in zip(cases, speeds)]
@@ -80,7 +90,7 @@ def test_finished_samples_leave_the_batch_without_changing_the_others(name):
     """Speeds rising along the batch: the faster samples finish first and the batch shrinks to
     the samples still running between integration blocks (passage.Passage._active_inputs);
     every sample must still equal its single passage (1e-12, as above)."""
-    cases = _samples(VARIANTS[name]) + [VARIANTS[name].with_values({"settings.dt": 1e-4})]
+    cases = _whole_rail(_samples(VARIANTS[name]) + [VARIANTS[name].with_values({"settings.dt": 1e-4})])
     speeds = [60.0, 60.0, 80.0, 100.0]
     singles = [solver.simulate(c, v) for c, v in zip(cases, speeds)]
     # the last samples end blocks before the first: the batch shrinks twice
@@ -88,6 +98,34 @@ def test_finished_samples_leave_the_batch_without_changing_the_others(name):
     assert singles[2].n_steps - singles[3].n_steps > BLOCK_STEPS
     for b, s in zip(solver.simulate_batch(cases, speeds), singles):
         assert_same_passage(b, s)
+
+
+def test_a_batch_of_several_speeds_on_rail_windows_agrees_with_its_single_passages():
+    """With rail windows (the default) a batch of several speeds runs on windows that hold all its
+    samples' axles; each sample's maxima stay within 0.1 % of its single passage (the windows' own
+    bound against the whole rail, benchmarks/rail_window.py) and its histories within 1 % of the
+    channel's peak. The paper case, long enough for windows: a quarter of each passage."""
+    base = solver.paper_case().with_values({"settings.dt": 1.4e-4})
+    cases = [base.with_values({"track.pad_stiffness": base.track.pad_stiffness * f}) for f in (1.0, 1.2)]
+    speeds = [300.0, 340.0]
+    from solver.passage import Passage, build_profile
+    from solver.simulate import _responses
+    from solver.system import CoupledSystem
+
+    def run(cs: list[Case], vs: list[float]) -> list[solver.Response]:
+        system = CoupledSystem(cs, np.array(vs) / 3.6)
+        p = Passage(system, build_profile(system.case, system), n_steps=8000)
+        assert len(p.phases) > 2 and p.phase_system.n_f < system.n_f  # windows, and more than one switch
+        return _responses(system, p, p.run(), vs)
+
+    batch = run(cases, speeds)
+    for q, (c, v) in enumerate(zip(cases, speeds)):
+        single = run([c], [v])[0]
+        for key, value in single.step_maxima.items():
+            assert batch[q].step_maxima[key] == pytest.approx(value, rel=1e-3), key
+        for name in HISTORIES[1:5]:
+            a, b = getattr(batch[q], name), getattr(single, name)
+            assert np.abs(a - b).max() <= 1e-2 * np.abs(b).max(), name
 
 
 def test_one_speed_per_case_is_required():

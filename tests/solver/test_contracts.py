@@ -168,7 +168,7 @@ def test_nan_in_the_state_is_caught_as_blow_up():
     X, V = p.initial_state()
     p._set_shapes(0.0)
     A = p.accelerations(0.0, X, V)
-    X[0, system.span_dofs.start] = np.nan
+    X[0, p.phase_system.span_dofs.start] = np.nan
     status, step = K.run_steps(0, 400, p.n_steps_each, p.dt, 0.5, 0.5, 0.5, X, V, A, A.copy(), p.P, p.sv, p.ip, p.fp, p.arr, p.geo,
                                p.obs, p._recs(), p.decimation)
     assert status == K.STATUS_BLOWUP and step <= 200

@@ -58,24 +58,38 @@ def test_rail_modes_are_orthogonal_over_the_fasteners():
 def test_axle_shapes_by_recurrence_match_sines_at_every_step():
     # three-term recurrence in the mode number: within 1e-11 of np.sin for every axle the layout
     # keeps inside the rail, over the whole passage (slopes for the rigid follower as well)
-    case = solver.paper_case()
+    # (the whole rail; a window measures x from its own left end, checked in its first phase)
+    case = solver.paper_case().with_values({"settings.rail_window": False})
     sysm = CoupledSystem([case], 340 / 3.6)
     p = Passage(sysm, None)
     g = p.geo
     kl, x0 = g.kl, g.axle_x0
     for t in np.linspace(0.0, sysm.duration, 7):
-        K.set_shapes(t, sysm.speed, x0, True, True, kl, g.span_start, g.span_len, g.span_off, g.shT[0], g.slT[0], g.c2)
+        K.set_shapes(t, sysm.speed, x0, True, True, kl, g.rail_x0, g.span_start, g.span_len, g.span_off, g.shT[0],
+                     g.slT[0], g.c2)
         arg = np.outer(kl, x0 + sysm.speed * t)
         assert np.abs(p.shT[0] - np.sin(arg)).max() < 1e-11
         assert np.abs(p.slT[0] - np.cos(arg)).max() < 1e-11
+    windowed = solver.paper_case()
+    p = Passage(CoupledSystem([windowed], 340 / 3.6), None)
+    g = p.geo
+    assert g.rail_x0 > 0 or g.kl.size < kl.size  # the first phase runs on a window
+    for t in np.linspace(0.0, p.phases[1].t_start, 4):
+        K.set_shapes(t, sysm.speed, g.axle_x0, True, True, g.kl, g.rail_x0, g.span_start, g.span_len, g.span_off,
+                     g.shT[0], g.slT[0], g.c2)
+        arg = np.outer(g.kl, g.axle_x0 + sysm.speed * t - g.rail_x0)
+        assert np.abs(p.shT[0] - np.sin(arg)).max() < 1e-11
 
 
 def test_track_accelerations_equal_the_dense_coupled_matrices():
     # rhs with the vehicles' wheel forces removed is −K x for the structure (the static-start
     # matrix, built with dense Φᵀ Φ products): the FFT path and the dense path agree to 1e-9
+    # on the first phase's window (rail cut, slabs under it, all spans), the system the kernel steps
     case = solver.paper_case().model_copy(update={"irregularity": solver.Irregularity(kind="none")})
-    sysm = CoupledSystem([case], 300 / 3.6)
-    p = Passage(sysm, build_profile(case, sysm))
+    full = CoupledSystem([case], 300 / 3.6)
+    p = Passage(full, build_profile(case, full))
+    sysm = p.phase_system
+    assert sysm.n_f < full.n_f
     p._set_shapes(0.0)
     n = sysm.span_dofs.stop
     rng = np.random.default_rng(3)
