@@ -191,7 +191,9 @@ class ValidateOut(BaseModel):
     resonance: list[dict[str, Any]] | None = Field(None, description="resonance and cancellation speeds of the "
                                                                      "spans [km/h] (paper eqs 17–21, Table 3)")
     estimate: dict[str, Any] | None = Field(None, description="cost of the analysis: time step dt_s [s], passages "
-                                                              "(count), speeds_kmh [km/h], history_bytes [B]")
+                                                              "(count), speeds_kmh [km/h], history_bytes [B], "
+                                                              "degrees_of_freedom (count stepped per step, mean "
+                                                              "over the passage's rail windows), run_time_s [s]")
 
 
 class Timeseries(BaseModel):

@@ -124,7 +124,8 @@ def _steps_error(speed_kmh: float, steps: int, settings: Settings) -> dict[str, 
 
 
 def _stability(case: Case, speed_kmh: float) -> tuple[int, int, float, float, dict[str, Any] | None]:
-    """(steps, degrees of freedom, largest stable dt, dt, error or None) of one passage (the solver's dry run)."""
+    """(steps, degrees of freedom stepped (mean over the rail windows), largest stable dt, dt, error or None) of
+    one passage (the solver's dry run)."""
     # the dry run records nothing: one output sample per passage whatever the case's decimation
     try:
         if case.settings.dt == "auto":  # resolved with the case's own decimation (it bounds the auto step)
@@ -135,7 +136,7 @@ def _stability(case: Case, speed_kmh: float) -> tuple[int, int, float, float, di
         return 0, 0, 0.0, 0.0, _solver_error(exc, speed_kmh)
     error = None if rep.stable else _err("case.settings.dt", "stability", rep.message,
                                          max_stable_dt=rep.max_stable_dt, speed_kmh=speed_kmh)
-    return rep.n_steps, rep.n_dof, rep.max_stable_dt, rep.dt, error
+    return rep.n_steps, round(rep.n_dof_integrated), rep.max_stable_dt, rep.dt, error
 
 
 def _solver_error(exc: ValueError, speed_kmh: float) -> dict[str, Any]:

@@ -19,7 +19,6 @@ from pathlib import Path
 
 import solver
 from solver import study as st
-from solver.system import CoupledSystem
 
 from _machine import machine, peak_rss_mb
 
@@ -28,7 +27,7 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 def _measure(name: str, case: solver.Case, analysis) -> None:
     plan = st.plan(case, analysis)
-    n_dof = CoupledSystem([case], 300 / 3.6).blocks.n
+    n_dof = solver.check_stability(case, 300.0).n_dof_integrated  # as cases:validate prices a step
     estimate = st.run_time_s(case, plan, n_dof)
     t, c0 = time.perf_counter(), time.process_time()
     for chunk in plan.chunks:

@@ -3,7 +3,7 @@
 Full: the paper case, 144 sieved GLP points (r0^2 = 1.2) x 11 speeds (300-400 km/h),
 dt = 1e-4 s, random resonance; ``--quick``: the small case, 12 points x 3 speeds.
 
-Run: .venv/bin/python benchmarks/stochastic_study.py [--quick] [--workers 2]
+Run: .venv/bin/python benchmarks/stochastic_study.py [--quick] [--workers 2] [--whole-rail] [--out FILE]
 Prints wall time, passages per second, peak RSS (this process and its workers) and the machine.
 """
 
@@ -16,6 +16,8 @@ import platform
 import resource
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from threadpoolctl import threadpool_limits
 
 import solver
 from solver import study as st
@@ -38,8 +40,11 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="small case, 12 points x 3 speeds")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", help="write the reduced results (tables, PDFs, resonance, screening) as JSON")
+    ap.add_argument("--whole-rail", action="store_true", help="settings.rail_window = false (solver 0.4's model)")
     args = ap.parse_args()
     case, analysis = _setup(args.quick)
+    if args.whole_rail:
+        case = case.with_values({"settings.rail_window": False})
 
     t0 = time.perf_counter()
     plan = st.plan(case, analysis)
@@ -48,7 +53,8 @@ def main() -> None:
     samples: list[st.Sample] = []
     # largest chunks first so that the two workers finish together
     order = sorted(chunks, key=lambda c: -len(c.points))
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+    # one BLAS thread per process, as the service's workers run (worker.runtime.one_blas_thread)
+    with ProcessPoolExecutor(max_workers=args.workers, initializer=threadpool_limits, initargs=(1, "blas")) as pool:
         futures = [pool.submit(_run, case, analysis, plan, c) for c in order]
         for f in as_completed(futures):
             samples.extend(f.result())

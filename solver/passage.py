@@ -243,6 +243,17 @@ class Passage:
         self.phase_steps = [int(math.floor(ph.t_start / self.dt)) for ph in self.phases[1:]]
         self._alloc_records()
 
+    def integrated_dofs(self) -> float:
+        """Degrees of freedom stepped per step, averaged over the passage (less than the line's on rail windows)."""
+        if not self.phases:
+            return float(self.sys.blocks.n)
+        starts = [ph.t_start for ph in self.phases] + [max(self.n_steps * self.dt, self.phases[-1].t_start)]
+        total = starts[-1] - starts[0]
+        if total <= 0:
+            return float(self.k.system.blocks.n)
+        return sum(self.sys.window(ph.first, ph.n).blocks.n * (t1 - t0)
+                   for ph, t0, t1 in zip(self.phases, starts[:-1], starts[1:])) / total
+
     def _inputs_of(self, system: CoupledSystem) -> KernelInputs:
         return kernel_inputs(system, self.speeds, self.members, self.group_start, self._prof)
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ._version import SOLVER_VERSION
 from .case import Case
@@ -49,11 +50,14 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float | Sequence[float], *,
     nominal case's own; each `Response` then carries its sample's profile.
     """
     speeds_kmh = _speeds_kmh(speed_kmh, len(cases))
-    system = CoupledSystem(list(cases), np.array([_check_speed(v) for v in speeds_kmh]))
-    if profiles is not None and len(profiles) != len(cases):
-        raise ValueError(f"profiles: one per case, got {len(profiles)} for {len(cases)} cases")
-    passage = Passage(system, build_profile(system.case, system) if profiles is None else list(profiles))
-    return _responses(system, passage, passage.run(should_stop=should_stop, progress=progress), speeds_kmh)
+    # one BLAS thread throughout: threads woken by the profile or the assembly would spin through the
+    # passage (a paper passage took 12 % more CPU than wall time, and slower, with two OpenBLAS threads)
+    with threadpool_limits(limits=1, user_api="blas"):
+        system = CoupledSystem(list(cases), np.array([_check_speed(v) for v in speeds_kmh]))
+        if profiles is not None and len(profiles) != len(cases):
+            raise ValueError(f"profiles: one per case, got {len(profiles)} for {len(cases)} cases")
+        passage = Passage(system, build_profile(system.case, system) if profiles is None else list(profiles))
+        return _responses(system, passage, passage.run(should_stop=should_stop, progress=progress), speeds_kmh)
 
 
 def _speeds_kmh(speed_kmh: float | Sequence[float], n: int) -> list[float]:
@@ -70,11 +74,13 @@ class StabilityReport:
     """A passage's steps and DOFs, its time step against the largest stable one.
 
     ``dt`` is the step the passage runs at (settings.dt resolved: ``time_step.rule`` says
-    whether it was given or chosen by "auto").
+    whether it was given or chosen by "auto"). ``n_dof`` is the whole line's; ``n_dof_integrated``
+    the mean stepped per step on rail windows (settings.rail_window), what a step costs.
     """
 
     n_steps: int
     n_dof: int
+    n_dof_integrated: float
     dt: float
     max_stable_dt: float
     stable: bool
@@ -97,7 +103,8 @@ def check_stability(case: Case, speed_kmh: float) -> StabilityReport:
         dt_max, message = check_time_step(dt, omega, s.psi, s.phi, damping), "stable"
     except StabilityError as exc:
         dt_max, message = exc.max_stable_dt, str(exc)
-    return StabilityReport(passage.n_steps, system.blocks.n, dt, dt_max, dt <= dt_max, message, passage.time_step)
+    return StabilityReport(passage.n_steps, system.blocks.n, passage.integrated_dofs(), dt, dt_max, dt <= dt_max,
+                           message, passage.time_step)
 
 
 def resolve_time_step(case: Case, speed_kmh: float) -> TimeStepChoice:

@@ -91,8 +91,8 @@ class CeleryDispatcher:
 
 
 @signals.worker_process_init.connect
-def _open_store(**_: object) -> None:
-    runtime.configure(load_settings().database_url)
+def _init_process(**_: object) -> None:
+    runtime.init_process(load_settings().database_url)
 
 
 _reaper: list[tuple[Reaper, RedisLock]] = []

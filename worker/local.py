@@ -40,7 +40,7 @@ class LocalDispatcher:
 
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=self._workers, mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=runtime.configure, initargs=(self._database_url,))
+                                   initializer=runtime.init_process, initargs=(self._database_url,))
 
     def submit(self, task_name: str, *ids: str) -> None:
         if task_name not in tasks.TASKS:

@@ -23,6 +23,7 @@ HISTORY_KINDS = ("deterministic", "points", "resonance", "fixed_track")
 # One core's time for a passage, fitted on the paper (1473 DOFs) and small (423 DOFs) cases
 # (benchmarks/estimate.py prints the estimate against the measured CPU time: paper sweep and
 # study within -10 % … +12 % on the Xeon development VM):
+# n_dof is the mean stepped per step (`StabilityReport.n_dof_integrated`: 817 of the paper line's 1473 on rail windows)
 STEP_S = 1.0e-5  # a step of a single passage: STEP_S + DOF_S × degrees of freedom (paper: 33.6 µs)
 DOF_S = 1.6e-8
 BATCHED_SHARE = 0.8  # a step of a sample in a batch of several costs this share (paper: 26.9 µs)

@@ -109,3 +109,17 @@ def test_a_transfer_keeps_spans_vehicles_slabs_and_the_rail_under_every_wheel():
         u_src = rw._rail_shapes(src, x_f) @ X[s, src.rail_dofs]
         u_dst = rw._rail_shapes(dst, x_f) @ Xd[s, dst.rail_dofs]
         assert np.abs(u_dst - u_src).max() <= 1e-2 * np.abs(u_src).max()
+
+
+def test_the_stepped_degrees_of_freedom_are_the_windows_mean_over_time():
+    """What `cases:validate` prices a step by: each phase's window DOFs weighted by its share of the passage."""
+    case = solver.paper_case()
+    rep = solver.check_stability(case, 340.0)
+    system, phases = _phases([case], [340.0])
+    t = [p.t_start for p in phases] + [rep.n_steps * rep.dt]
+    mean = sum(system.window(p.first, p.n).blocks.n * (t[i + 1] - t[i]) for i, p in enumerate(phases)) / t[-1]
+    assert rep.n_dof == system.blocks.n
+    assert rep.n_dof_integrated == pytest.approx(mean, rel=1e-12)
+    assert 0.4 * rep.n_dof < rep.n_dof_integrated < 0.7 * rep.n_dof  # paper case: 817 of 1473
+    off = solver.check_stability(case.with_values({"settings.rail_window": False}), 340.0)
+    assert off.n_dof_integrated == off.n_dof
