@@ -40,7 +40,9 @@ def simulate_batch(cases: Sequence[Case], speed_kmh: float | Sequence[float], *,
     at one speed share their axle mode shapes. With different speeds the passages differ in
     length: the batch runs to the longest one, and each sample is stepped, observed and
     recorded up to its own last step only, so its `Response` (histories, maxima, ``n_steps``)
-    is that of its single passage. Progress and ``should_stop`` count steps of the longest.
+    is that of its single passage — to the last digit on the whole rail; on rail windows
+    (settings.rail_window) the batch's windows hold all its samples' axles, and a sample's
+    maxima agree with its single passage within the windows' bound (0.1 %, `solver.rail_window`). Progress and ``should_stop`` count steps of the longest.
     A block of steps ends where a sample finishes, and the batch then drops the finished
     samples that trail the last running one: give the cases in order of rising speed (falling passage length) and a
     finished sample costs nothing after its end.
