@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 from numpy.typing import ArrayLike, NDArray
 from scipy import integrate
 
@@ -378,10 +379,12 @@ def sample_profile(
     offsets = np.exp(1j * np.outer(np.arange(block) * dx, omega))  # (block, K)
     starts = x[::block]
     z = np.empty(n_points)
-    for g in range(0, starts.size, block):
-        xc = starts[g : g + block]
-        coeff = amplitude[:, None] * np.exp(1j * (np.outer(omega, xc) + phase[:, None]))
-        values = (offsets @ coeff).real.T.ravel()  # block-major order
-        i0 = g * block
-        z[i0 : i0 + values.size] = values[: n_points - i0]
+    # one BLAS thread: the product's rounding would otherwise depend on the caller's thread count
+    with threadpool_limits(limits=1, user_api="blas"):
+        for g in range(0, starts.size, block):
+            xc = starts[g : g + block]
+            coeff = amplitude[:, None] * np.exp(1j * (np.outer(omega, xc) + phase[:, None]))
+            values = (offsets @ coeff).real.T.ravel()  # block-major order
+            i0 = g * block
+            z[i0 : i0 + values.size] = values[: n_points - i0]
     return Profile(x, z)

@@ -53,6 +53,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 from numpy.typing import ArrayLike, NDArray
 
 from .irregularity import TWO_PI, Profile, _validate_band, profile_grid, psd, sample_profile
@@ -187,10 +188,12 @@ def random_function_profiles(spectrum: str, band: tuple[float, float], length_m:
     block = max(1, min(n_x, _BLOCK_ENTRIES // omega.size))
     offsets = np.exp(1j * np.outer(np.arange(block) * dx, omega))  # (block, N)
     z = np.empty((coeff.shape[1], n_x))
-    for i0 in range(0, n_x, block):
-        start = np.exp(1j * omega * (guard + i0 * dx))
-        values = offsets @ (coeff * start[:, None])  # (block, S)
-        z[:, i0:i0 + block] = values.real.T[:, :n_x - i0]
+    # one BLAS thread: the product's rounding would otherwise depend on the caller's thread count
+    with threadpool_limits(limits=1, user_api="blas"):
+        for i0 in range(0, n_x, block):
+            start = np.exp(1j * omega * (guard + i0 * dx))
+            values = offsets @ (coeff * start[:, None])  # (block, S)
+            z[:, i0:i0 + block] = values.real.T[:, :n_x - i0]
     return x, z
 
 

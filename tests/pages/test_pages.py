@@ -56,7 +56,7 @@ def test_sign_in_sets_a_signed_http_only_strict_cookie(service: Service) -> None
     cookie = next(h for h in r.headers.get_list("set-cookie") if h.startswith("tsb_session="))
     assert "HttpOnly" in cookie and "SameSite=strict" in cookie
     value = c.cookies["tsb_session"]
-    assert key not in value and key.split("_")[2] not in value  # the key's secret never reaches the browser
+    assert key not in value and key.split("_", 2)[2] not in value  # the key's secret never reaches the browser
     assert "pages-login" in c.get("/ui/jobs").text
     # a tampered cookie is no session
     c.cookies.set("tsb_session", value[:-3] + ("AAA" if not value.endswith("AAA") else "BBB"))
