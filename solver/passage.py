@@ -240,7 +240,8 @@ class Passage:
             self.n_steps_each = np.array([int(math.ceil(d / self.dt)) for d in sysm.durations], dtype=np.int64)
         self.n_steps = int(self.n_steps_each.max())
         # phase p takes over after step floor(t_p / dt): its window covers the axles from that step on
-        self.phase_steps = [int(math.floor(ph.t_start / self.dt)) for ph in self.phases[1:]]
+        # (a boundary within 1e-6 of a step is that step, not the one before it by rounding)
+        self.phase_steps = [int(math.floor(ph.t_start / self.dt + 1e-6)) for ph in self.phases[1:]]
         self._alloc_records()
 
     def integrated_dofs(self) -> float:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import fft
 
+from .modes import pinned_shapes
 from .system import CoupledSystem
 
 PHASE_LENGTH_M = 40.0  # travel of the fastest sample per phase [m]: chosen in benchmarks/rail_window.py
@@ -46,8 +47,8 @@ class Phase:
 def plan_phases(system: CoupledSystem, durations_s: np.ndarray) -> list[Phase]:
     """The windows of a passage whose samples run for ``durations_s`` (S,) [s] (empty: the full rail throughout).
 
-    Phase p runs while the fastest sample travels from p·Δ to (p + 1)·Δ (Δ = `PHASE_LENGTH_M`);
-    its window reaches from the rearmost axle of the slowest sample still running at the phase
+    A phase lasts while the fastest sample still running travels Δ = `PHASE_LENGTH_M`; its
+    window reaches from the rearmost axle of the slowest sample still running at the phase
     start to the foremost axle of the fastest at its end, each with the margin (the whole
     line behind the first span is kept once the train is on the bridges), then out to whole
     spans and an FFT-friendly length (`_fit`). A batch at one speed has the windows of its
@@ -56,31 +57,33 @@ def plan_phases(system: CoupledSystem, durations_s: np.ndarray) -> list[Phase]:
     lay, s = system.layout, system.case.settings
     speeds = system.speeds
     durations_s = np.broadcast_to(np.asarray(durations_s, dtype=float), speeds.shape)
-    v_max = float(speeds.max())
-    if not system.has_track or not s.rail_window or v_max <= 0 or not np.all(speeds > 0):
+    if not system.has_track or not s.rail_window or not np.all(speeds > 0):
         return []
     n_f = lay.fastener_x.size
     lf = lay.rail_length / (n_f + 1)
     margin = max(s.rail_end_margin, MIN_MARGIN_M) + SLACK_M
     bridge_start = float(lay.span_start[0])
     spans = _span_fasteners(lay)
-    reach = float(np.minimum(speeds * durations_s, lay.travel).max())
-    n_phases = max(1, math.ceil(reach / PHASE_LENGTH_M))
+    t_end = float(durations_s.max())
     phases: list[Phase] = []
-    for p in range(n_phases):
-        t0, t1 = p * PHASE_LENGTH_M / v_max, (p + 1) * PHASE_LENGTH_M / v_max
-        running = (durations_s > t0) if p else np.ones(speeds.shape, bool)
+    t0 = 0.0
+    while True:
+        running = (durations_s > t0) if phases else np.ones(speeds.shape, bool)
         v = speeds[running]
+        t1 = t0 + PHASE_LENGTH_M / float(v.max())
         d_lo = min(float(v.min()) * t0, lay.travel)
         d_hi = float(np.minimum(v * t1, lay.travel).max())
+        last = t1 >= t_end or d_lo >= lay.travel  # the rest of the passage on this window, out to the rail's end
         left = min(lay.first_axle_start + d_lo - lay.train_span, bridge_start) - margin
         right = lay.first_axle_start + d_hi + margin
         first = max(0, math.floor(left / lf))
-        end = n_f if p == n_phases - 1 else min(n_f, math.ceil(right / lf) - 1)
+        end = n_f if last else min(n_f, math.ceil(right / lf) - 1)
         first, n = _fit(first, end, spans, n_f, system.n_r / (n_f + 1))
-        if phases and (phases[-1].first, phases[-1].n) == (first, n):
-            continue
-        phases.append(Phase(0.0 if p == 0 else t0, first, n))
+        if not phases or (phases[-1].first, phases[-1].n) != (first, n):
+            phases.append(Phase(t0, first, n))
+        if last:
+            break
+        t0 = t1
     return [] if len(phases) == 1 and phases[0].n == n_f else phases
 
 
@@ -185,9 +188,11 @@ def transfer(src: CoupledSystem, dst: CoupledSystem, wheels: Wheels, X: np.ndarr
             v[:, lo - ld.first_fastener:hi - ld.first_fastener] = u[:, lo - ls.first_fastener:hi - ls.first_fastener]
         rail = (fft.dst(v, type=1, axis=1) / (dst.n_f + 1))[:, :dst.n_r] + _quasi_static(dst, wheels, at, order, y)
         for s in range(S):  # the rail under the wheels where it was (measured: wheel-force clicks 171 → 54 N)
-            phi_s, phi_d = _rail_shapes(src, at[s]), _rail_shapes(dst, at[s])
-            miss = phi_s @ x[s, src.rail_dofs] - phi_d @ rail[s]
-            rail[s] += phi_d.T @ np.linalg.solve(phi_d @ phi_d.T, miss)
+            on = _on_rail(src, at[s]) & _on_rail(dst, at[s])  # a finished sample's axles may have left the window
+            if on.any():
+                phi_s, phi_d = rail_shapes(src, at[s][on]), rail_shapes(dst, at[s][on])
+                miss = phi_s @ x[s, src.rail_dofs] - phi_d @ rail[s]
+                rail[s] += phi_d.T @ np.linalg.solve(phi_d @ phi_d.T, miss)
         y[:, dst.rail_dofs] = rail
         out.append(y)
     return out[0], out[1], out[2], out[3]
@@ -206,19 +211,26 @@ def _quasi_static(system: CoupledSystem, wheels: Wheels, x: np.ndarray, order: i
     denom = system.rail_om2.T + (system.rail_scale * system.kp * (system.n_f + 1) / 2)[:, None]  # (S, n_r)
     arg = (x - lay.rail_start)[:, :, None] * kappa  # (S, n_ax, n_r)
     v = wheels.speed[:, None]
+    force = np.where(_on_rail(system, x), wheels.force, 0.0)
     if order == 0:
-        g = np.einsum("sa,sak->sk", wheels.force, np.sin(arg))
+        g = np.einsum("sa,sak->sk", force, np.sin(arg))
     elif order == 1:
-        g = v * kappa * np.einsum("sa,sak->sk", wheels.force, np.cos(arg))
+        g = v * kappa * np.einsum("sa,sak->sk", force, np.cos(arg))
     else:
-        g = -(v * kappa) ** 2 * np.einsum("sa,sak->sk", wheels.force, np.sin(arg))
+        g = -(v * kappa) ** 2 * np.einsum("sa,sak->sk", force, np.sin(arg))
     slabs = state[:, system.slab_dofs].reshape(state.shape[0], -1, system.n_s)  # (S, n_slabs, n_s)
     z = np.einsum("im,sim->si", system.fastener_shape, slabs[:, lay.fastener_slab])  # slab at the fasteners
     g += system.kp[:, None] * (fft.dst(z, type=1, axis=1) / 2)[:, :system.n_r]
     return system.rail_scale[:, None] * g / denom
 
 
-def _rail_shapes(system: CoupledSystem, x: np.ndarray) -> np.ndarray:
-    """sin(kπ(x − x₀)/L_r) of the system's rail modes at the points x, (len(x), n_r)."""
+def rail_shapes(system: CoupledSystem, x: np.ndarray) -> np.ndarray:
+    """The system's rail modes at the line positions x [m], (len(x), n_r)."""
     lay = system.layout
-    return np.sin(np.outer(x - lay.rail_start, np.arange(1, system.n_r + 1)) * (np.pi / lay.rail_length))
+    return pinned_shapes(np.asarray(x) - lay.rail_start, lay.rail_length, system.n_r)
+
+
+def _on_rail(system: CoupledSystem, x: np.ndarray) -> np.ndarray:
+    """Whether the positions x [m] lie on the system's rail (strictly between its pinned ends)."""
+    lay = system.layout
+    return (x > lay.rail_start) & (x < lay.rail_start + lay.rail_length)

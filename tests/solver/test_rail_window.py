@@ -99,15 +99,15 @@ def test_a_transfer_keeps_spans_vehicles_slabs_and_the_rail_under_every_wheel():
                                       X[:, src.slab_dofs.start + i * n_s:src.slab_dofs.start + (i + 1) * n_s])
     for s in range(2):
         at = wheels.x[s]
-        before = rw._rail_shapes(src, at) @ X[s, src.rail_dofs]
-        after = rw._rail_shapes(dst, at) @ Xd[s, dst.rail_dofs]
+        before = rw.rail_shapes(src, at) @ X[s, src.rail_dofs]
+        after = rw.rail_shapes(dst, at) @ Xd[s, dst.rail_dofs]
         assert np.abs(after - before).max() <= 1e-9 * np.abs(before).max()
         # the rail at the fasteners both windows hold
         g0 = max(src.layout.first_fastener, dst.layout.first_fastener)
         g1 = min(src.layout.first_fastener + src.n_f, dst.layout.first_fastener + dst.n_f)
         x_f = (np.arange(g0, g1) + 1) * case.track.fastener_spacing
-        u_src = rw._rail_shapes(src, x_f) @ X[s, src.rail_dofs]
-        u_dst = rw._rail_shapes(dst, x_f) @ Xd[s, dst.rail_dofs]
+        u_src = rw.rail_shapes(src, x_f) @ X[s, src.rail_dofs]
+        u_dst = rw.rail_shapes(dst, x_f) @ Xd[s, dst.rail_dofs]
         assert np.abs(u_dst - u_src).max() <= 1e-2 * np.abs(u_src).max()
 
 
@@ -123,3 +123,20 @@ def test_the_stepped_degrees_of_freedom_are_the_windows_mean_over_time():
     assert 0.4 * rep.n_dof < rep.n_dof_integrated < 0.7 * rep.n_dof  # paper case: 817 of 1473
     off = solver.check_stability(case.with_values({"settings.rail_window": False}), 340.0)
     assert off.n_dof_integrated == off.n_dof
+
+
+def test_a_sample_that_finished_first_leaves_the_windows_without_harm():
+    """Speeds 250 and 400 km/h in one batch: the fast sample ends first and its axles stand past later
+    windows; the transfers leave it alone and the slow one agrees with its single passage (0.1 %)."""
+    case = solver.paper_case(irregularity=False)
+    cases = [case.with_values({"settings.dt": 1.4e-4})] * 2
+    system, phases = _phases(cases, [250.0, 400.0])
+    fast_end = system.durations[1]
+    late = [p for p in phases if p.t_start > fast_end]
+    assert any(system.layout.axle_x(system.speeds[1] * fast_end).max()
+               > (p.first + p.n + 1) * case.track.fastener_spacing for p in late)
+    batch = solver.simulate_batch(cases, [250.0, 400.0])
+    single = solver.simulate(cases[0], 250.0)
+    for key, value in single.step_maxima.items():
+        assert batch[0].step_maxima[key] == pytest.approx(value, rel=1e-3), key
+    assert all(np.isfinite(v) for r in batch for v in r.step_maxima.values())
