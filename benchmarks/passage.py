@@ -38,7 +38,8 @@ def main() -> None:
     print(f"machine: {machine()}")
     print(f"case: {case.name}; DOFs {sysm.blocks.n} (rail modes {sysm.n_r}, fasteners {sysm.n_f}, slab DOFs "
           f"{sysm.slab_dofs.stop - sysm.slab_dofs.start}, span DOFs {sysm.span_dofs.stop - sysm.span_dofs.start}, "
-          f"vehicle DOFs {sysm.n_vehicle_dofs}), axles {sysm.n_axles}, rail {sysm.layout.rail_length:.1f} m")
+          f"vehicle DOFs {sysm.n_vehicle_dofs}), axles {sysm.n_axles}, rail {sysm.layout.rail_length:.1f} m; "
+          f"stepped on rail windows: {solver.check_stability(case, args.speed).n_dof_integrated:.0f} DOFs on average")
     solver.simulate(solver.builtin_case("small"), args.speed)  # load the compiled kernel
     t, c0 = time.perf_counter(), time.process_time()
     resp = solver.simulate(case, args.speed)

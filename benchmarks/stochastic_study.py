@@ -1,7 +1,7 @@
 """The paper's stochastic study (§6.3) through plan → run_chunk → reduce on 2 worker processes.
 
 Full: the paper case, 144 sieved GLP points (r0^2 = 1.2) x 11 speeds (300-400 km/h),
-dt = 1e-4 s, random resonance; ``--quick``: the small case, 12 points x 3 speeds.
+dt "auto" (1.4e-4 s), random resonance, rail windows (``--whole-rail``: the whole rail); ``--quick``: the small case, 12 points x 3 speeds.
 
 Run: .venv/bin/python benchmarks/stochastic_study.py [--quick] [--workers 2] [--whole-rail] [--out FILE]
 Prints wall time, passages per second, peak RSS (this process and its workers) and the machine.

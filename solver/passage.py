@@ -5,6 +5,8 @@ shapes at the axles are shared by the samples of one speed (a group); the kernel
 them every step from one sine and one cosine per axle and group (`_kernel.set_shapes`).
 A batch whose samples run at different speeds runs to the longest passage; each sample is
 stepped, observed and recorded up to its own last step only (`Passage.n_steps_each`).
+With a track the passage runs on rail windows that move with the train (`solver.rail_window`):
+each phase has its own system and kernel inputs (`KernelInputs`), and the state moves between them.
 A block ends where the next sample finishes, and the batch then shrinks to the prefix of
 samples still running (`Passage._active_inputs`): samples ordered by falling passage length
 (rising speed) leave it as they finish and cost nothing after their end.

@@ -2,7 +2,7 @@
 
 The full rail spans the train at its start and at its end (650 m for the paper's 162.5 m of
 bridges), but a wheel feels the rail only a few metres around it: the rail on its pads
-bends over the characteristic length (4EI/k)^¼ ≈ 0.7 m of a beam on an elastic foundation
+bends over the characteristic length (4EI/k)^¼ ≈ 0.77 m of a beam on an elastic foundation
 (Hetényi 1946; docs/references.md "Rail window"), and the model already pins the rail
 ``settings.rail_end_margin`` beyond the outermost axle. A phase integrates the line on a
 window that covers, with that margin (at least `MIN_MARGIN_M`), every position the axles take
